@@ -45,7 +45,7 @@ void Run(benchmark::State& state, const std::vector<p3::lidar::LidarScan>& scans
     return;
   }
   p3::lidar::LidarOdometry odom;
-  std::map<std::string, std::vector<double>> st;
+  std::map<std::string, std::vector<double>> st, counts;
   size_t k = 0;
   double t = 0;
   size_t keyframes = 0;
@@ -62,9 +62,14 @@ void Run(benchmark::State& state, const std::vector<p3::lidar::LidarScan>& scans
     const auto r = odom.Process(s);
     if (r.status == p3::lidar::ScanStatus::kInitialized) continue;  // first scan: no registration
     for (const auto& [name, ms] : r.times.ToList()) st[name].push_back(ms);
+    for (const auto& [name, n] : r.counters.ToList())
+      if (name.find("features") != std::string::npos ||
+          name.find("correspondences") != std::string::npos)
+        counts[name].push_back(static_cast<double>(n));
     keyframes += r.is_keyframe;
   }
   for (const auto& [name, v] : st) state.counters[name + "_ms_median"] = Median(v);
+  for (const auto& [name, v] : counts) state.counters[name + "_median"] = Median(v);
   state.counters["points"] = static_cast<double>(scans[0].points.size());
   state.counters["keyframe_fraction"] =
       static_cast<double>(keyframes) / static_cast<double>(std::max<size_t>(1, st["total"].size()));
