@@ -108,6 +108,7 @@ struct LidarOdometry::State {
     o.max_residual_m = p.max_residual_m;
     o.min_correspondences = p.min_correspondences;
     o.degenerate_eigen = p.degenerate_eigen;
+    o.reuse_match_dist_m = p.reuse_match_dist_m;
     return o;
   }
   bool Incremental() const { return p.map_edge_voxel_m > 0 && p.map_surf_voxel_m > 0; }
@@ -346,33 +347,36 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
   // their final association (the same correspondences at the same pose).
   RegistrationOptions first_oo = oo;
   first_oo.final_association = !skew;
-  RegistrationResult odo = RegisterFeatures(f.sharp, f.flat, S.prev, pred, first_oo);
+  auto odo_reg = std::make_unique<FeatureRegistration>(S.prev);
+  RegistrationResult odo = odo_reg->Run(f.sharp, f.flat, pred, first_oo);
   if (skew && odo.ok && !S.first_raw.less_flat.empty()) {
     // Second scan: both sweeps can now be deskewed with the first motion estimate.
     for (int pass = 0; pass < 2 && odo.ok; ++pass) {
       const Eigen::Isometry3d T = odo.T_target_source;
       const FeatureSet first = DeskewFeatures(S.first_raw, T, dt);
       S.prev.Build(first.less_sharp, first.less_flat);
+      odo_reg = std::make_unique<FeatureRegistration>(S.prev);  // new target
       S.keyframes.clear();
       S.PushKeyframe(Eigen::Isometry3d::Identity(), first.less_sharp, first.less_flat);
       f = DeskewFeatures(raw, T, dt);
-      odo = RegisterFeatures(f.sharp, f.flat, S.prev, T, first_oo);
+      odo = odo_reg->Run(f.sharp, f.flat, T, first_oo);
     }
     S.RebuildMap();
     S.first_raw = FeatureSet();
   }
   if (skew) {
     // The prediction deskewed the sweep; deskew again with the estimate and refine (LOAM's
-    // TransformToStart with the current transform).
+    // TransformToStart with the current transform). The searches of the first solve are reused
+    // for the points that stayed where they were searched.
     const Vector6d change = PoseError(odo.T_target_source, pred);
     if (odo.ok && (change.head<3>().norm() > 0.01 || change.tail<3>().norm() > 1e-3)) {
       f = DeskewFeatures(raw, odo.T_target_source, dt);
-      odo = RegisterFeatures(f.sharp, f.flat, S.prev, odo.T_target_source, oo);
+      odo = odo_reg->Run(f.sharp, f.flat, odo.T_target_source, oo);
     } else {  // final association only (zero iterations)
       const int iterations = odo.iterations;
       RegistrationOptions final_oo = oo;
       final_oo.max_iterations = 0;
-      odo = RegisterFeatures(f.sharp, f.flat, S.prev, odo.T_target_source, final_oo);
+      odo = odo_reg->Run(f.sharp, f.flat, odo.T_target_source, final_oo);
       odo.iterations = iterations;
     }
   }
@@ -391,6 +395,8 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
     mo.reassociate_every = p.map_reassociate_every;
     mo.final_association = false;  // map correspondences feed no covariance
     mo.keep_correspondences = false;
+    mo.converge_dt_m = p.map_converge_dt_m;
+    mo.converge_dr_rad = p.map_converge_dr_rad;
     const RegistrationResult map = RegisterFeatures(me, ms, S.map, T_map_cur, mo);
     r.counters.map_correspondences = map.num_correspondences;
     r.counters.map_iterations = map.iterations;

@@ -24,12 +24,20 @@ struct Match {
 };
 
 // PCA of the k nearest target returns. Plane: every neighbour within 0.2 m of the plane
-// (LOAM). Line: largest eigenvalue > 3x the middle one (LOAM).
+// (LOAM). Line: largest eigenvalue > 3x the middle one (LOAM). The search also finds the next
+// neighbour: while the query stays within half the gap between the k-th and the (k+1)-th
+// distance (or the search bound), the k nearest cannot change, so neither can the answer;
+// *reuse_m = that radius (0 when fewer than k were found: the answer depends on the position).
 bool FitPrimitive(const KdTree3f& tree, const Eigen::Vector3f& q, bool plane, double max_d2,
-                  Match* m) {
-  uint32_t idx[kNeighbours];
-  float d2[kNeighbours];
-  if (tree.Knn(q, kNeighbours, idx, d2) < kNeighbours || d2[kNeighbours - 1] > max_d2) return false;
+                  Match* m, float* reuse_m) {
+  uint32_t idx[kNeighbours + 1];
+  float d2[kNeighbours + 1];
+  const int n = tree.Knn(q, kNeighbours + 1, idx, d2);
+  *reuse_m = 0;
+  if (n < kNeighbours || d2[kNeighbours - 1] > max_d2) return false;
+  const float next2 = n > kNeighbours ? std::min(d2[kNeighbours], static_cast<float>(max_d2))
+                                      : static_cast<float>(max_d2);
+  *reuse_m = 0.5f * (std::sqrt(next2) - std::sqrt(d2[kNeighbours - 1]));
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (int k = 0; k < kNeighbours; ++k) c += tree.point(idx[k]).cast<double>();
   c /= kNeighbours;
@@ -138,11 +146,38 @@ double ResidualVariance(const Match& m, const Eigen::Matrix3d& R, const Eigen::V
   return (P * S * P).trace();
 }
 
+constexpr int kNever = -2;
+
+}  // namespace
+
+// Nearest-neighbour searches of one source layout against one target, kept across the
+// iterations of a registration and across registrations (FeatureRegistration).
+struct SearchCache {
+  struct Cached {
+    Eigen::Vector3f query = Eigen::Vector3f::Zero();  // transformed point last searched
+    float reuse2 = 0;  // squared distance from query within which the answer is kept
+    int fit = kNever;  // index in fits, -1 none found, kNever not searched yet
+  };
+  std::vector<Match> fits;    // every primitive fitted
+  std::vector<Cached> cache;  // per source point (edges first)
+  double max_d2 = -1;         // search bound the entries were found with
+  // Keeps the entries only for the same source size and search bound.
+  void Prepare(size_t n_src, double d2) {
+    if (cache.size() == n_src && max_d2 == d2) return;
+    cache.assign(n_src, Cached{});
+    fits.clear();
+    fits.reserve(n_src);
+    max_d2 = d2;
+  }
+};
+
+namespace {
+
 class Solver {
  public:
   Solver(const std::vector<Eigen::Vector3f>* se, const std::vector<Eigen::Vector3f>* ss,
-         const KdTree3f* te, const KdTree3f* ts, const RegistrationOptions& o)
-      : src_e_(se), src_s_(ss), tgt_e_(te), tgt_s_(ts), opt_(o) {}
+         const KdTree3f* te, const KdTree3f* ts, const RegistrationOptions& o, SearchCache* c)
+      : src_e_(se), src_s_(ss), tgt_e_(te), tgt_s_(ts), opt_(o), sc_(c) {}
 
   void set_surf_normals(const std::vector<Eigen::Vector3f>* n) { src_s_normals_ = n; }
 
@@ -174,20 +209,24 @@ class Solver {
   }
 
  private:
-  // Index in fits_ of the primitive for source point k at pw: a new nearest-neighbour search
-  // and fit, or the previous one when the point moved less than reuse_match_dist_m since
+  // Index in fits of the primitive for source point k at pw: a new nearest-neighbour search
+  // and fit, or the previous one while the point stays within the radius where that search's
+  // answer cannot change (FitPrimitive), or, without neighbours, reuse_match_dist_m, since
   // (-1: no primitive).
   int Search(const KdTree3f& tree, int k, const Eigen::Vector3d& pw, bool plane, double max_d2) {
-    Cached& c = cache_[k];
-    const float reuse = static_cast<float>(opt_.reuse_match_dist_m);
+    SearchCache::Cached& c = sc_->cache[k];
     const Eigen::Vector3f q = pw.cast<float>();
-    if (c.fit != kNever && (q - c.query).squaredNorm() < reuse * reuse) return c.fit;
+    if (c.fit != kNever && (q - c.query).squaredNorm() < c.reuse2) return c.fit;
     c.query = q;
     Match m;
-    if (!FitPrimitive(tree, q, plane, max_d2, &m)) return c.fit = -1;
+    float exact_m = 0;
+    const bool found = FitPrimitive(tree, q, plane, max_d2, &m, &exact_m);
+    const float reuse_m = std::max(exact_m, static_cast<float>(opt_.reuse_match_dist_m));
+    c.reuse2 = reuse_m * reuse_m;
+    if (!found) return c.fit = -1;
     m.src = k;
-    fits_.push_back(m);
-    return c.fit = static_cast<int>(fits_.size()) - 1;
+    sc_->fits.push_back(m);
+    return c.fit = static_cast<int>(sc_->fits.size()) - 1;
   }
 
   void Associate(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, bool gate) {
@@ -195,10 +234,7 @@ class Solver {
     const double max_d2 = opt_.max_corr_dist_m * opt_.max_corr_dist_m;
     const int ne = src_e_ ? static_cast<int>(src_e_->size()) : 0;
     const int ns = src_s_ ? static_cast<int>(src_s_->size()) : 0;
-    if (cache_.size() != static_cast<size_t>(ne + ns)) {
-      cache_.assign(ne + ns, Cached{});
-      fits_.reserve(ne + ns);
-    }
+    sc_->Prepare(ne + ns, max_d2);
     matches_.reserve(ne + ns);
     auto add = [&](const std::vector<Eigen::Vector3f>* src, const KdTree3f* tree, bool plane,
                    int offset) {
@@ -207,7 +243,7 @@ class Solver {
         const Eigen::Vector3d pw = R * (*src)[i].cast<double>() + t;
         const int f = Search(*tree, offset + static_cast<int>(i), pw, plane, max_d2);
         if (f < 0) continue;
-        const Match& m = fits_[f];
+        const Match& m = sc_->fits[f];
         if (plane && src_s_normals_ && opt_.max_normal_angle_rad > 0 &&
             std::fabs(m.v.dot(R * (*src_s_normals_)[i].cast<double>())) <
                 std::cos(opt_.max_normal_angle_rad))
@@ -244,7 +280,7 @@ class Solver {
     g->setZero();
     *sq = 0;
     for (int f : matches_) {
-      const Match& m = fits_[f];
+      const Match& m = sc_->fits[f];
       const Eigen::Vector3d Rp = R * Src(m.src), pw = Rp + t;
       Eigen::Vector3d r;
       Eigen::Matrix<double, 3, 6> J;
@@ -288,7 +324,7 @@ class Solver {
     if (!opt_.keep_correspondences) return;
     res->corr.reserve(matches_.size());
     for (int f : matches_) {
-      const Match& m = fits_[f];
+      const Match& m = sc_->fits[f];
       Correspondence c;
       c.src = Src(m.src);
       const Eigen::Vector3d pw = R * c.src + t;
@@ -321,14 +357,8 @@ class Solver {
   const KdTree3f *tgt_e_, *tgt_s_;
   const std::vector<Eigen::Vector3f>* src_s_normals_ = nullptr;
   RegistrationOptions opt_;
-  static constexpr int kNever = -2;
-  struct Cached {
-    Eigen::Vector3f query = Eigen::Vector3f::Zero();  // transformed point last searched
-    int fit = kNever;  // index in fits_, -1 none found, kNever not searched yet
-  };
-  std::vector<Match> fits_;    // every primitive fitted by this registration
-  std::vector<int> matches_;   // the current association (indices in fits_)
-  std::vector<Cached> cache_;  // per source point (edges first)
+  SearchCache* sc_;
+  std::vector<int> matches_;  // the current association (indices in sc_->fits)
 };
 
 }  // namespace
@@ -344,7 +374,8 @@ RegistrationResult RegisterFeatures(const std::vector<Eigen::Vector3f>& src_edge
                                     const RegistrationTarget& target,
                                     const Eigen::Isometry3d& guess,
                                     const RegistrationOptions& opt) {
-  Solver s(&src_edges, &src_surfs, &target.edges, &target.surfs, opt);
+  SearchCache cache;
+  Solver s(&src_edges, &src_surfs, &target.edges, &target.surfs, opt, &cache);
   return s.Run(guess);
 }
 
@@ -352,8 +383,25 @@ RegistrationResult RegisterPointToPlane(const std::vector<Eigen::Vector3f>& src,
                                         const KdTree3f& target, const Eigen::Isometry3d& guess,
                                         const RegistrationOptions& opt,
                                         const std::vector<Eigen::Vector3f>* src_normals) {
-  Solver s(nullptr, &src, nullptr, &target, opt);
+  SearchCache cache;
+  Solver s(nullptr, &src, nullptr, &target, opt, &cache);
   s.set_surf_normals(src_normals);
+  return s.Run(guess);
+}
+
+}  // namespace p3::lidar
+
+namespace p3::lidar {
+
+FeatureRegistration::FeatureRegistration(const RegistrationTarget& target)
+    : target_(&target), cache_(std::make_unique<SearchCache>()) {}
+FeatureRegistration::~FeatureRegistration() = default;
+
+RegistrationResult FeatureRegistration::Run(const std::vector<Eigen::Vector3f>& src_edges,
+                                            const std::vector<Eigen::Vector3f>& src_surfs,
+                                            const Eigen::Isometry3d& guess,
+                                            const RegistrationOptions& opt) {
+  Solver s(&src_edges, &src_surfs, &target_->edges, &target_->surfs, opt, cache_.get());
   return s.Run(guess);
 }
 

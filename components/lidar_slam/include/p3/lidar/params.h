@@ -74,6 +74,14 @@ struct LidarParams {
   double max_residual_m = 0.3;
   int min_correspondences = 50;
   double degenerate_eigen = 10.0;  // min eigenvalue of J^T J below this: degenerate
+  // A source point keeps its fitted primitive while it moves less than this (or than the exact
+  // radius of its neighbour search, RegistrationOptions::reuse_match_dist_m): 3 cm, under a
+  // tenth of the 0.4 m map and feature voxels (no measurable drift change on the simulator).
+  double reuse_match_dist_m = 0.03;
+  // Scan-to-map stops when a step moves less than this (LeGO-LOAM: 0.05 deg, 0.05 cm; the
+  // odometry keeps RegistrationOptions' tighter defaults: its correspondences feed the
+  // covariance).
+  double map_converge_dt_m = 5e-4, map_converge_dr_rad = 5e-5;
   // Local map of keyframes.
   bool mapping = true;
   double keyframe_dist_m = 1.0, keyframe_angle_deg = 10.0;

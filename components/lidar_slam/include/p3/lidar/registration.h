@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <memory>
 #include <vector>
 
 #include "p3/lidar/kdtree.h"
@@ -71,8 +72,10 @@ struct RegistrationOptions {
   double converge_dt_m = 1e-4, converge_dr_rad = 1e-5;
   bool final_association = true;     // re-associate at the solution (for the covariances)
   bool keep_correspondences = true;  // fill RegistrationResult::corr (false: count only)
-  // A source point whose transformed position moved less than this since its last nearest-
-  // neighbour search keeps that search's fitted primitive (the gates are re-applied).
+  // A source point keeps its last nearest-neighbour search's fitted primitive (the gates are
+  // re-applied) while its transformed position stays within half the gap between that
+  // search's 5th and 6th neighbour distances (the 5 nearest cannot have changed), or, when it
+  // found no 5 neighbours within max_corr_dist_m, within this distance.
   double reuse_match_dist_m = 0.01;
 };
 
@@ -92,6 +95,27 @@ RegistrationResult RegisterFeatures(const std::vector<Eigen::Vector3f>& src_edge
                                     const std::vector<Eigen::Vector3f>& src_surfs,
                                     const RegistrationTarget& target,
                                     const Eigen::Isometry3d& guess, const RegistrationOptions& opt);
+
+// Registrations of one source layout (same points, e.g. deskewed again, in the same order)
+// against one target: each point's nearest-neighbour search and fitted primitive is reused
+// by a later call while its transformed position stays within reuse_match_dist_m of where it
+// was searched (as within one registration). The target must outlive this object and not be
+// rebuilt meanwhile.
+struct SearchCache;
+class FeatureRegistration {
+ public:
+  explicit FeatureRegistration(const RegistrationTarget& target);
+  ~FeatureRegistration();
+  FeatureRegistration(const FeatureRegistration&) = delete;
+  FeatureRegistration& operator=(const FeatureRegistration&) = delete;
+  RegistrationResult Run(const std::vector<Eigen::Vector3f>& src_edges,
+                         const std::vector<Eigen::Vector3f>& src_surfs,
+                         const Eigen::Isometry3d& guess, const RegistrationOptions& opt);
+
+ private:
+  const RegistrationTarget* target_;
+  std::unique_ptr<SearchCache> cache_;
+};
 
 // Point-to-plane ICP against an unstructured cloud (planes from 5 nearest neighbours); used by
 // tests and the Monte Carlo check. Equivalent to RegisterFeatures with no edges.
