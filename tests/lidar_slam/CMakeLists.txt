@@ -25,3 +25,5 @@ if(P3_PARTS STREQUAL "all" OR "sim" IN_LIST P3_PARTS)
     LABELS lidar sim TIMEOUT 240)
   add_dependencies(test_lidar_sim_loop p3_sim_cli)
 endif()
+# Front-end dump (exact hex floats) and per-stage medians, to compare two builds byte for byte.
+p3_executable(lidar_front_dump SOURCES front_dump.cpp DEPS p3_lidar_slam)

@@ -143,49 +143,110 @@ FeatureSet DeskewFeatures(const FeatureSet& raw, const Eigen::Isometry3d& T_prev
   return f;
 }
 
+namespace {
+
+// Open-addressing hash of voxel keys (linear probing, load <= 0.5), kept between calls.
+struct VoxelHash {
+  struct Slot {
+    uint64_t key;
+    int32_t voxel;  // -1 = empty
+  };
+  std::vector<Slot> slots;
+  std::vector<uint64_t> keys;  // per voxel, for rehashing
+  int shift = 64;
+
+  void Reset(size_t n_pts) {
+    size_t cap = 1024;
+    while (cap < n_pts) cap <<= 1;  // about 2 voxels per point or fewer: load <= 0.5 mostly
+    Resize(cap);
+    keys.clear();
+  }
+  void Resize(size_t cap) {
+    slots.assign(cap, Slot{0, -1});
+    shift = 64 - __builtin_ctzll(cap);
+  }
+  // Fibonacci hashing: the top bits of the product mix all three 21-bit fields.
+  size_t Home(uint64_t k) const { return (k * 0x9E3779B97F4A7C15ull) >> shift; }
+  void Insert(uint64_t k, int32_t v) {
+    const size_t mask = slots.size() - 1;
+    size_t h = Home(k);
+    while (slots[h].voxel >= 0) h = (h + 1) & mask;
+    slots[h] = Slot{k, v};
+  }
+  // Voxel id of key k; a new id (= number of voxels so far) when k is new.
+  int32_t Find(uint64_t k) {
+    const size_t mask = slots.size() - 1;
+    size_t h = Home(k);
+    while (slots[h].voxel >= 0) {
+      if (slots[h].key == k) return slots[h].voxel;
+      h = (h + 1) & mask;
+    }
+    const int32_t v = static_cast<int32_t>(keys.size());
+    slots[h] = Slot{k, v};
+    keys.push_back(k);
+    if (2 * keys.size() > slots.size()) {  // grow and rehash
+      Resize(2 * slots.size());
+      for (size_t i = 0; i < keys.size(); ++i) Insert(keys[i], static_cast<int32_t>(i));
+    }
+    return v;
+  }
+};
+
+struct VoxelWork {
+  VoxelHash hash;
+  std::vector<int32_t> voxel_of;
+  std::vector<Eigen::Vector3f> sum;
+  std::vector<int> cnt;
+  std::vector<float> best_d2;
+  std::vector<uint32_t> best;
+  std::vector<uint8_t> chosen;
+};
+
+}  // namespace
+
+// Per occupied voxel (numbered in order of first occurrence) the centroid, summed in input
+// order, then the first return nearest to it; output in input order.
 std::vector<uint32_t> VoxelDownsampleIndices(const PointVec& pts, double leaf_m) {
   std::vector<uint32_t> out;
   if (leaf_m <= 0) {
-    for (uint32_t i = 0; i < pts.size(); ++i) out.push_back(i);
+    out.resize(pts.size());
+    for (uint32_t i = 0; i < pts.size(); ++i) out[i] = i;
     return out;
   }
-  // Open-addressing hash of voxel keys (linear probing, load <= 0.5): centroid per voxel, then
-  // the return nearest to it.
+  thread_local VoxelWork w;
   const float inv = static_cast<float>(1.0 / leaf_m);
-  size_t cap = 16;
-  while (cap < 2 * pts.size()) cap <<= 1;
-  constexpr uint64_t kEmpty = ~uint64_t(0);
-  std::vector<uint64_t> key(cap, kEmpty);
-  std::vector<int32_t> slot_of(pts.size());
-  std::vector<int32_t> voxel(cap, -1);
-  std::vector<Eigen::Vector3f> sum;
-  std::vector<int> cnt;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    const uint64_t k = VoxelKey(pts[i], inv);
-    size_t h = (k * 0x9E3779B97F4A7C15ull) >> 20 & (cap - 1);
-    while (key[h] != kEmpty && key[h] != k) h = (h + 1) & (cap - 1);
-    if (key[h] == kEmpty) {
-      key[h] = k;
-      voxel[h] = static_cast<int32_t>(sum.size());
-      sum.push_back(Eigen::Vector3f::Zero());
-      cnt.push_back(0);
+  const size_t n = pts.size();
+  w.hash.Reset(n);
+  w.voxel_of.resize(n);
+  w.sum.clear();
+  w.cnt.clear();
+  for (size_t i = 0; i < n; ++i) {
+    const int32_t v = w.hash.Find(VoxelKey(pts[i], inv));
+    if (v == static_cast<int32_t>(w.sum.size())) {
+      w.sum.push_back(Eigen::Vector3f::Zero());
+      w.cnt.push_back(0);
     }
-    slot_of[i] = voxel[h];
-    sum[voxel[h]] += pts[i];
-    cnt[voxel[h]]++;
+    w.voxel_of[i] = v;
+    w.sum[v] += pts[i];
+    w.cnt[v]++;
   }
-  std::vector<float> best_d2(sum.size(), std::numeric_limits<float>::max());
-  out.assign(sum.size(), 0);
-  for (size_t v = 0; v < sum.size(); ++v) sum[v] /= static_cast<float>(cnt[v]);
-  for (size_t i = 0; i < pts.size(); ++i) {
-    const int v = slot_of[i];
-    const float d2 = (pts[i] - sum[v]).squaredNorm();
-    if (d2 < best_d2[v]) {
-      best_d2[v] = d2;
-      out[v] = static_cast<uint32_t>(i);
+  const size_t nv = w.sum.size();
+  w.best_d2.assign(nv, std::numeric_limits<float>::max());
+  w.best.assign(nv, 0);
+  for (size_t v = 0; v < nv; ++v) w.sum[v] /= static_cast<float>(w.cnt[v]);
+  for (size_t i = 0; i < n; ++i) {
+    const int v = w.voxel_of[i];
+    const float d2 = (pts[i] - w.sum[v]).squaredNorm();
+    if (d2 < w.best_d2[v]) {
+      w.best_d2[v] = d2;
+      w.best[v] = static_cast<uint32_t>(i);
     }
   }
-  std::sort(out.begin(), out.end());  // keep the input order
+  w.chosen.assign(n, 0);  // input order without a sort
+  for (size_t v = 0; v < nv; ++v) w.chosen[w.best[v]] = 1;
+  out.reserve(nv);
+  for (size_t i = 0; i < n; ++i)
+    if (w.chosen[i]) out.push_back(static_cast<uint32_t>(i));
   return out;
 }
 
