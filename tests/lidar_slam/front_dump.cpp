@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
   T.linear() = Eigen::AngleAxisd(0.035, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const LidarParams p;
   std::map<std::string, std::vector<double>> ms;
+  std::map<std::string, int> methods;  // ring assignment used
   for (int rep = 0; rep < repeat; ++rep) {
     for (size_t i = 0; i < scans.size(); ++i) {
       ScanCounters c;
@@ -99,6 +100,7 @@ int main(int argc, char** argv) {
       ms["deskew"].push_back(t5 - t4);
       ms["front"].push_back(t5 - t0);
       if (rep > 0) continue;
+      methods[AssignRings(scans[i], p).method]++;
       std::fprintf(out, "=== %s rows %d cols %d\n", files[i * every].c_str(), img.rows, img.cols);
       for (const auto& [name, v] : c.ToList())
         std::fprintf(out, "%s %llu\n", name.c_str(), static_cast<unsigned long long>(v));
@@ -110,6 +112,8 @@ int main(int argc, char** argv) {
   std::printf("%zu scans x %d:", scans.size(), repeat);
   for (const char* s : {"project", "ground", "segment", "features", "deskew", "front"})
     std::printf(" %s %.3f", s, Median(ms[s]));
-  std::printf(" ms (medians)\n");
+  std::printf(" ms (medians); rings:");
+  for (const auto& [m, n] : methods) std::printf(" %s x%d", m.c_str(), n);
+  std::printf("\n");
   return 0;
 }

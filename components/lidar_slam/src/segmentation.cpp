@@ -157,7 +157,7 @@ struct VoxelHash {
 
   void Reset(size_t n_pts) {
     size_t cap = 1024;
-    while (cap < n_pts) cap <<= 1;  // about 2 voxels per point or fewer: load <= 0.5 mostly
+    while (cap < n_pts / 2) cap <<= 1;  // grows when more than cap / 2 voxels
     Resize(cap);
     keys.clear();
   }
@@ -220,8 +220,14 @@ std::vector<uint32_t> VoxelDownsampleIndices(const PointVec& pts, double leaf_m)
   w.voxel_of.resize(n);
   w.sum.clear();
   w.cnt.clear();
+  uint64_t last_key = 0;
+  int32_t last_v = -1;
   for (size_t i = 0; i < n; ++i) {
-    const int32_t v = w.hash.Find(VoxelKey(pts[i], inv));
+    // Consecutive returns of a ring mostly share a voxel: skip the hash then.
+    const uint64_t key = VoxelKey(pts[i], inv);
+    const int32_t v = (last_v >= 0 && key == last_key) ? last_v : w.hash.Find(key);
+    last_key = key;
+    last_v = v;
     if (v == static_cast<int32_t>(w.sum.size())) {
       w.sum.push_back(Eigen::Vector3f::Zero());
       w.cnt.push_back(0);
