@@ -10,54 +10,81 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-bool Finite(const PointXYZIRT& q) {
-  return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
-}
-
-double RangeOf(const PointXYZIRT& q) { return std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z); }
-
-bool Usable(const PointXYZIRT& q, const LidarParams& p) {
-  if (!Finite(q)) return false;
-  const double r = RangeOf(q);
-  return r >= p.min_range_m && r <= p.max_range_m;
+// x mod y for 0 <= x < 64 y (else std::fmod): equal to std::fmod, since x - n y is exact in
+// double for floats of this range (checked for every float x in [0, 70) with y = 2 pi).
+inline float FmodPos(float x, float y) {
+  const double xd = x, yd = y;
+  if (!(xd >= 0 && xd < 64 * yd)) return std::fmod(x, y);
+  double r = xd - std::floor(xd / yd) * yd;
+  if (r < 0)
+    r += yd;
+  else if (r >= yd)
+    r -= yd;
+  return static_cast<float>(r);
 }
 
 // atan2 to 1e-5 rad (Abramowitz and Stegun 4.4.47 on [0, 1], then octant symmetry): the
 // range image needs far less than its 0.1 deg bins, and libm's atan2 dominated projection.
-float FastAtan2(float y, float x) {
+// Without branches (the octant tests are unpredictable): r -> off + sign * r is exact.
+inline float FastAtan2(float y, float x) {
+  static constexpr float kOff[2][2] = {{0.f, static_cast<float>(M_PI_2)},
+                                       {0.f, static_cast<float>(M_PI)}};
+  static constexpr float kSign[2] = {1.f, -1.f};
   const float ax = std::fabs(x), ay = std::fabs(y);
   const float mx = std::max(ax, ay);
-  if (mx == 0.f) return 0.f;
-  const float a = std::min(ax, ay) / mx, s = a * a;
+  // a = 0 when x = y = 0 (atan2 = 0).
+  const float a = std::min(ax, ay) / (mx + static_cast<float>(mx == 0.f)), s = a * a;
   float r =
       a * (0.9998660f + s * (-0.3302995f + s * (0.1801410f + s * (-0.0851330f + s * 0.0208351f))));
-  if (ay > ax) r = static_cast<float>(M_PI_2) - r;
-  if (x < 0) r = static_cast<float>(M_PI) - r;
-  return y < 0 ? -r : r;
+  const int sw = ay > ax, neg_x = x < 0, neg_y = y < 0;
+  r = kOff[0][sw] + kSign[sw] * r;        // ay > ax: pi/2 - r
+  r = kOff[1][neg_x] + kSign[neg_x] * r;  // x < 0: pi - r
+  return kSign[neg_y] * r;
 }
 
-// Elevation [deg] and azimuth [rad] of every return, computed once (NaN when unusable).
+// Elevation [deg], azimuth [rad] and range [m] of every return, computed once (NaN when not
+// finite). usable: finite and within [min_range_m, max_range_m].
 struct Polar {
-  std::vector<float> el_deg, az;
+  std::vector<float> el_deg, az, range;
   std::vector<uint8_t> usable;
 };
 
+// Smallest float >= v and largest float <= v: float comparisons equal to the double ones.
+float FloatAtLeast(double v) {
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+float FloatAtMost(double v) {
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+
+void ComputePolar(const LidarScan& scan, const LidarParams& p, Polar* a) {
+  const size_t n = scan.points.size();
+  a->el_deg.resize(n);
+  a->az.resize(n);
+  a->range.resize(n);
+  a->usable.resize(n);
+  const float lo = FloatAtLeast(p.min_range_m), hi = FloatAtMost(p.max_range_m);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const PointXYZIRT* q = scan.points.data();
+  for (size_t i = 0; i < n; ++i) {
+    const float x = q[i].x, y = q[i].y, z = q[i].z;
+    const bool finite = (x - x) + (y - y) + (z - z) == 0.f;  // no NaN or inf
+    const float h2 = x * x + y * y;
+    const float r = std::sqrt(h2 + z * z);
+    a->usable[i] = finite && r >= lo && r <= hi;
+    a->el_deg[i] = finite ? FastAtan2(z, std::sqrt(h2)) * static_cast<float>(kRadToDeg) : nan;
+    a->az[i] = finite ? FastAtan2(y, x) : nan;
+    a->range[i] = r;
+  }
+}
+
 Polar ComputePolar(const LidarScan& scan, const LidarParams& p) {
   Polar a;
-  const size_t n = scan.points.size();
-  a.el_deg.resize(n);
-  a.az.resize(n);
-  a.usable.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const PointXYZIRT& q = scan.points[i];
-    a.usable[i] = Usable(q, p);
-    if (!Finite(q)) {
-      a.el_deg[i] = a.az[i] = std::numeric_limits<float>::quiet_NaN();
-      continue;
-    }
-    a.el_deg[i] = FastAtan2(q.z, std::sqrt(q.x * q.x + q.y * q.y)) * static_cast<float>(kRadToDeg);
-    a.az[i] = FastAtan2(q.y, q.x);
-  }
+  ComputePolar(scan, p, &a);
   return a;
 }
 
@@ -137,37 +164,82 @@ void RankByElevation(const Polar& pol, RingAssignment* a) {
 }
 
 // KITTI-style sweep order: a new ring starts where the azimuth passes from quadrant 4 to 1
-// (counter-clockwise) or 1 to 4 (clockwise).
+// (counter-clockwise) or 1 to 4 (clockwise). Both directions are counted in one pass.
 bool RingsFromOrder(const LidarScan& scan, const Polar& pol, RingAssignment* a) {
-  const auto& P = scan.points;
-  for (int dir = 0; dir < 2; ++dir) {
-    std::vector<int> ring(P.size(), -1);
-    int r = 0;
-    double prev = 0;
-    bool have_prev = false;
-    for (size_t i = 0; i < P.size(); ++i) {
-      if (!Finite(P[i])) continue;
-      const double az = pol.az[i];
-      if (have_prev) {
-        const bool ccw = prev < 0 && prev > -M_PI_2 && az >= 0 && az < M_PI_2;
-        const bool cw = prev >= 0 && prev < M_PI_2 && az < 0 && az > -M_PI_2;
-        if ((dir == 0 && ccw) || (dir == 1 && cw)) ++r;
-      }
-      prev = az;
-      have_prev = true;
-      ring[i] = r;
+  const size_t np = scan.points.size();
+  const float* az = pol.az.data();
+  int turns[2] = {0, 0};  // ccw, cw
+  double prev = 0;
+  bool have_prev = false;
+  for (size_t i = 0; i < np; ++i) {
+    if (std::isnan(az[i])) continue;  // not finite
+    const double cur = az[i];
+    if (have_prev) {
+      turns[0] += prev < 0 && prev > -M_PI_2 && cur >= 0 && cur < M_PI_2;
+      turns[1] += prev >= 0 && prev < M_PI_2 && cur < 0 && cur > -M_PI_2;
     }
-    const int n = r + 1;
+    prev = cur;
+    have_prev = true;
+  }
+  for (int dir = 0; dir < 2; ++dir) {
+    const int n = turns[dir] + 1;
     const bool expected =
         scan.ring_count > 0 ? n == scan.ring_count : (n == 16 || n == 32 || n == 64 || n == 128);
-    if (expected && P.size() / n > 200) {
-      a->ring = std::move(ring);
-      a->rings = n;
-      return true;
+    if (!expected || np / n <= 200) continue;
+    a->ring.assign(np, -1);
+    int r = 0;
+    have_prev = false;
+    for (size_t i = 0; i < np; ++i) {
+      if (std::isnan(az[i])) continue;
+      const double cur = az[i];
+      if (have_prev) {
+        const bool ccw = prev < 0 && prev > -M_PI_2 && cur >= 0 && cur < M_PI_2;
+        const bool cw = prev >= 0 && prev < M_PI_2 && cur < 0 && cur > -M_PI_2;
+        if ((dir == 0 && ccw) || (dir == 1 && cw)) ++r;
+      }
+      prev = cur;
+      have_prev = true;
+      a->ring[i] = r;
     }
+    a->rings = n;
+    return true;
   }
   return false;
 }
+
+// std::lower_bound over sorted el in O(1): a table of the lower_bound of cell starts (cells
+// narrower than the smallest spacing), then exact steps to the answer.
+class LowerBound {
+ public:
+  explicit LowerBound(const std::vector<double>& el) : el_(el) {
+    double spacing = std::numeric_limits<double>::infinity();
+    for (size_t k = 1; k < el.size(); ++k) spacing = std::min(spacing, el[k] - el[k - 1]);
+    if (el.size() < 2 || !(spacing > 0) || !std::isfinite(spacing)) return;
+    h_ = spacing / 2;
+    lo_ = el.front() - 4 * h_;
+    const double cells = (el.back() - el.front()) / h_ + 8;
+    if (cells > 65536) return;
+    table_.resize(static_cast<size_t>(cells) + 1);
+    for (size_t c = 0; c < table_.size(); ++c)
+      table_[c] =
+          static_cast<int>(std::lower_bound(el.begin(), el.end(), lo_ + c * h_) - el.begin());
+  }
+  int operator()(double e) const {
+    const int n = static_cast<int>(el_.size());
+    if (table_.empty())
+      return static_cast<int>(std::lower_bound(el_.begin(), el_.end(), e) - el_.begin());
+    const double c = std::clamp(std::floor((e - lo_) / h_), 0.0, double(table_.size() - 1));
+    int k = table_[static_cast<size_t>(c)];
+    while (k > 0 && el_[k - 1] >= e) --k;
+    while (k < n && el_[k] < e) ++k;
+    return k;
+  }
+
+ private:
+  const std::vector<double>& el_;
+  double h_ = 0, lo_ = 0;
+  std::vector<int> table_;
+};
 
 void RingsFromElevation(const LidarScan& scan, const LidarParams& p, const Polar& pol,
                         RingAssignment* a) {
@@ -182,13 +254,13 @@ void RingsFromElevation(const LidarScan& scan, const LidarParams& p, const Polar
   }
   const std::vector<double> el = ModelElevations(m, q);
   a->ring.assign(scan.points.size(), -1);
+  const LowerBound lower_bound(el);
+  const double gap = el.size() > 1 ? std::fabs(el[1] - el[0]) : 1.0;
   for (size_t i = 0; i < scan.points.size(); ++i) {
-    if (!Finite(scan.points[i])) continue;
     const double e = pol.el_deg[i];
-    auto it = std::lower_bound(el.begin(), el.end(), e);
-    int k = static_cast<int>(it - el.begin());
+    if (std::isnan(e)) continue;  // not finite
+    int k = lower_bound(e);
     if (k == static_cast<int>(el.size()) || (k > 0 && e - el[k - 1] < el[k] - e)) --k;
-    const double gap = el.size() > 1 ? std::fabs(el[1] - el[0]) : 1.0;
     if (std::fabs(e - el[k]) <= gap) a->ring[i] = k;
   }
   a->rings = static_cast<int>(el.size());
@@ -218,10 +290,11 @@ RingAssignment AssignRingsImpl(const LidarScan& scan, const LidarParams& p, cons
 // Per-point time of a spinning LiDAR from its azimuth (LOAM scanRegistration's startOri /
 // halfPassed): per ring, the angle swept since that ring's first return (in cloud order),
 // in the spin direction found from the order of the returns, as a fraction of the period.
-std::vector<float> AzimuthTimes(const LidarScan& scan, const Polar& pol, const RingAssignment& a,
-                                double period_s) {
+void AzimuthTimes(const LidarScan& scan, const Polar& pol, const RingAssignment& a, double period_s,
+                  std::vector<float>* times) {
   const int R = std::max(a.rings, 1);
-  std::vector<float> t(scan.points.size(), 0.f);
+  std::vector<float>& t = *times;
+  t.assign(scan.points.size(), 0.f);
   std::vector<float> start(R, 0.f), last(R, 0.f), max_frac(R, 0.f);
   std::vector<uint8_t> seen(R, 0);
   double turn = 0;  // sum of signed azimuth steps along each ring: < 0 = clockwise
@@ -243,7 +316,7 @@ std::vector<float> AzimuthTimes(const LidarScan& scan, const Polar& pol, const R
       seen[r] = 1;
     }
     float d = dir * (pol.az[i] - start[r]);
-    d = std::fmod(d + 4 * static_cast<float>(M_PI), 2 * static_cast<float>(M_PI));
+    d = FmodPos(d + 4 * static_cast<float>(M_PI), 2 * static_cast<float>(M_PI));
     float f = d / (2 * static_cast<float>(M_PI));
     if (max_frac[r] > 0.5f && f < 0.25f)
       f += 1.f;  // past the start again (overlap)
@@ -252,7 +325,6 @@ std::vector<float> AzimuthTimes(const LidarScan& scan, const Polar& pol, const R
     max_frac[r] = std::max(max_frac[r], f);
     t[i] = static_cast<float>(f * period_s);
   }
-  return t;
 }
 
 }  // namespace
@@ -264,12 +336,13 @@ RingAssignment AssignRings(const LidarScan& scan, const LidarParams& p) {
 RangeImage ProjectScan(const LidarScan& scan, const LidarParams& p, ScanCounters* c) {
   RangeImage img;
   c->input_points = scan.points.size();
-  const Polar pol = ComputePolar(scan, p);
+  thread_local Polar pol;  // kept between scans: no per-scan allocation
+  ComputePolar(scan, p, &pol);
   const RingAssignment a = AssignRingsImpl(scan, p, pol);
   c->rings = a.rings;
   std::vector<int> per_ring(std::max(a.rings, 1), 0);
   for (size_t i = 0; i < scan.points.size(); ++i) {
-    if (!Finite(scan.points[i])) {
+    if (std::isnan(pol.az[i])) {
       c->nonfinite_points++;
     } else if (!pol.usable[i]) {
       c->out_of_range_points++;
@@ -294,8 +367,8 @@ RangeImage ProjectScan(const LidarScan& scan, const LidarParams& p, ScanCounters
   img.xyz.assign(n, Eigen::Vector3f::Zero());
   img.time_s.assign(n, 0.f);
   const bool az_time = !scan.has_time && p.azimuth_time;
-  const std::vector<float> est_t =
-      az_time ? AzimuthTimes(scan, pol, a, scan.scan_period_s) : std::vector<float>();
+  thread_local std::vector<float> est_t;
+  if (az_time) AzimuthTimes(scan, pol, a, scan.scan_period_s, &est_t);
   for (size_t i = 0; i < scan.points.size(); ++i) {
     const PointXYZIRT& q = scan.points[i];
     const int r = a.ring[i];
@@ -304,7 +377,7 @@ RangeImage ProjectScan(const LidarScan& scan, const LidarParams& p, ScanCounters
     int col = static_cast<int>((az + M_PI) / (2 * M_PI) * cols);
     col = std::clamp(col, 0, cols - 1);
     const int k = img.idx(r, col);
-    const float range = static_cast<float>(RangeOf(q));
+    const float range = pol.range[i];
     if (img.range[k] >= 0) {
       c->overwritten_points++;
       if (img.range[k] <= range) continue;
