@@ -207,11 +207,16 @@ bool RingsFromOrder(const LidarScan& scan, const Polar& pol, RingAssignment* a) 
   return false;
 }
 
-// std::lower_bound over sorted el in O(1): a table of the lower_bound of cell starts (cells
-// narrower than the smallest spacing), then exact steps to the answer.
-class LowerBound {
+// Nearest of the sorted elevations el within gap: std::lower_bound in O(1) from a table of
+// the lower_bound of cell starts (cells narrower than the smallest spacing) and exact steps,
+// without branches on the (unpredictable) side of the beam a return falls.
+class NearestElevation {
  public:
-  explicit LowerBound(const std::vector<double>& el) : el_(el) {
+  NearestElevation(const std::vector<double>& el, double gap) : n_(el.size()), gap_(gap) {
+    pad_.reserve(n_ + 2);  // pad_[k] = el[k - 1], with -inf and +inf at the ends
+    pad_.push_back(-std::numeric_limits<double>::infinity());
+    pad_.insert(pad_.end(), el.begin(), el.end());
+    pad_.push_back(std::numeric_limits<double>::infinity());
     double spacing = std::numeric_limits<double>::infinity();
     for (size_t k = 1; k < el.size(); ++k) spacing = std::min(spacing, el[k] - el[k - 1]);
     if (el.size() < 2 || !(spacing > 0) || !std::isfinite(spacing)) return;
@@ -224,20 +229,28 @@ class LowerBound {
       table_[c] =
           static_cast<int>(std::lower_bound(el.begin(), el.end(), lo_ + c * h_) - el.begin());
   }
+  // Index of the nearest elevation (the lower one on ties), -1 if farther than gap.
   int operator()(double e) const {
-    const int n = static_cast<int>(el_.size());
-    if (table_.empty())
-      return static_cast<int>(std::lower_bound(el_.begin(), el_.end(), e) - el_.begin());
-    const double c = std::clamp(std::floor((e - lo_) / h_), 0.0, double(table_.size() - 1));
-    int k = table_[static_cast<size_t>(c)];
-    while (k > 0 && el_[k - 1] >= e) --k;
-    while (k < n && el_[k] < e) ++k;
-    return k;
+    const double* el = pad_.data() + 1;  // el[-1] = -inf, el[n] = +inf
+    int k;
+    if (table_.empty()) {
+      k = static_cast<int>(std::lower_bound(el, el + n_, e) - el);
+    } else {
+      const double c = std::clamp(std::floor((e - lo_) / h_), 0.0, double(table_.size() - 1));
+      k = table_[static_cast<size_t>(c)];
+      k -= el[k - 1] >= e;
+      k += el[k] < e;
+      while (k > 0 && el[k - 1] >= e) --k;  // (not taken unless rounding put e a cell off)
+      while (k < n_ && el[k] < e) ++k;
+    }
+    k -= e - el[k - 1] < el[k] - e;  // also when k = n; never when k = 0
+    return std::fabs(e - el[k]) <= gap_ ? k : -1;
   }
 
  private:
-  const std::vector<double>& el_;
-  double h_ = 0, lo_ = 0;
+  int n_;
+  double gap_, h_ = 0, lo_ = 0;
+  std::vector<double> pad_;
   std::vector<int> table_;
 };
 
@@ -254,14 +267,10 @@ void RingsFromElevation(const LidarScan& scan, const LidarParams& p, const Polar
   }
   const std::vector<double> el = ModelElevations(m, q);
   a->ring.assign(scan.points.size(), -1);
-  const LowerBound lower_bound(el);
-  const double gap = el.size() > 1 ? std::fabs(el[1] - el[0]) : 1.0;
+  const NearestElevation nearest(el, el.size() > 1 ? std::fabs(el[1] - el[0]) : 1.0);
   for (size_t i = 0; i < scan.points.size(); ++i) {
     const double e = pol.el_deg[i];
-    if (std::isnan(e)) continue;  // not finite
-    int k = lower_bound(e);
-    if (k == static_cast<int>(el.size()) || (k > 0 && e - el[k - 1] < el[k] - e)) --k;
-    if (std::fabs(e - el[k]) <= gap) a->ring[i] = k;
+    if (!std::isnan(e)) a->ring[i] = nearest(e);  // NaN: not finite
   }
   a->rings = static_cast<int>(el.size());
   a->ring_elev_deg = el;

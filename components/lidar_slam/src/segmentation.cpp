@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "p3/lidar/covariance.h"
 #include "p3/lidar/preprocess.h"
@@ -58,22 +59,27 @@ void SegmentClusters(const RangeImage& img, const LidarParams& p, std::vector<in
   }
   const float sin_h = std::sin(alpha_h), cos_h = std::cos(alpha_h);
   const float tan_theta = std::tan(static_cast<float>(p.segment_theta_deg * M_PI / 180.0));
-  std::vector<int> queue(img.range.size());
-  std::vector<int> members;
+  thread_local std::vector<int> queue, members;    // kept between scans
+  thread_local std::vector<int> queue_r, queue_c;  // row and column of queue[i]
+  queue.resize(img.range.size());
+  queue_r.resize(img.range.size());
+  queue_c.resize(img.range.size());
   std::vector<uint8_t> row_hit(R);
   int next_id = 3;
   for (int start = 0; start < R * C; ++start) {
     if (L[start] != 0 || img.range[start] < 0) continue;
     const int id = next_id++;
     size_t head = 0, tail = 0;
-    queue[tail++] = start;
+    queue[tail] = start;
+    queue_r[tail] = start / C;
+    queue_c[tail++] = start % C;
     L[start] = id;
     members.clear();
     std::fill(row_hit.begin(), row_hit.end(), 0);
     while (head < tail) {
-      const int k = queue[head++];
+      const int k = queue[head], r = queue_r[head], col = queue_c[head];
+      ++head;
       members.push_back(k);
-      const int r = k / C, col = k % C;
       row_hit[r] = 1;
       const int nb_r[4] = {r - 1, r + 1, r, r};
       const int nb_c[4] = {col, col, (col + C - 1) % C, (col + 1) % C};
@@ -89,7 +95,9 @@ void SegmentClusters(const RangeImage& img, const LidarParams& p, std::vector<in
         const float den = d1 - d2 * (n < 2 ? cos_v[vr] : cos_h);
         if (num > tan_theta * den || den <= 0) {
           L[q] = id;
-          queue[tail++] = q;
+          queue[tail] = q;
+          queue_r[tail] = nb_r[n];
+          queue_c[tail++] = nb_c[n];
         }
       }
     }
@@ -109,37 +117,54 @@ void SegmentClusters(const RangeImage& img, const LidarParams& p, std::vector<in
 
 namespace {
 
-void DeskewSet(const PointVec& in, const std::vector<float>& t, double dt_s,
-               const std::vector<Eigen::Matrix3f>& R, const std::vector<Eigen::Vector3f>& v,
-               PointVec* out) {
-  const int steps = static_cast<int>(R.size()) - 1;
-  out->resize(in.size());
-  for (size_t i = 0; i < in.size(); ++i) {
-    const double s = std::clamp(t[i] / dt_s, 0.0, 2.0);
-    const int k = static_cast<int>(std::lround(s / 2.0 * steps));
-    (*out)[i] = R[k] * in[i] + v[k];
+// Pose at fraction s = tau / dt of the interval, quantised in [0, 2] (kSteps + 1 values),
+// each computed on first use.
+class DeskewTable {
+ public:
+  static constexpr int kSteps = 1024;
+  void Reset(const Eigen::Vector3d& w, const Eigen::Vector3d& v) {
+    w_ = w;
+    v_ = v;
+    std::fill(std::begin(done_), std::end(done_), 0);
   }
-}
+  void Apply(const PointVec& in, const std::vector<float>& t, double dt_s, PointVec* out) {
+    out->resize(in.size());
+    for (size_t i = 0; i < in.size(); ++i) {
+      const double s = std::clamp(t[i] / dt_s, 0.0, 2.0);
+      const int k = static_cast<int>(std::lround(s / 2.0 * kSteps));
+      if (!done_[k]) {
+        const double sk = 2.0 * k / kSteps;
+        R_[k] = ExpSO3(sk * w_).cast<float>();
+        t_[k] = (sk * v_).cast<float>();
+        done_[k] = 1;
+      }
+      (*out)[i] = R_[k] * in[i] + t_[k];
+    }
+  }
+
+ private:
+  Eigen::Vector3d w_, v_;
+  Eigen::Matrix3f R_[kSteps + 1];
+  Eigen::Vector3f t_[kSteps + 1];
+  uint8_t done_[kSteps + 1] = {};
+};
 
 }  // namespace
 
 FeatureSet DeskewFeatures(const FeatureSet& raw, const Eigen::Isometry3d& T_prev_cur, double dt_s) {
   if (!(dt_s > 0)) return raw;
-  const Eigen::Vector3d w = LogSO3(T_prev_cur.linear());
-  const Eigen::Vector3d v = T_prev_cur.translation();
-  constexpr int kSteps = 1024;  // fraction tau/dt quantised in [0, 2]
-  std::vector<Eigen::Matrix3f> R(kSteps + 1);
-  std::vector<Eigen::Vector3f> t(kSteps + 1);
-  for (int k = 0; k <= kSteps; ++k) {
-    const double s = 2.0 * k / kSteps;
-    R[k] = ExpSO3(s * w).cast<float>();
-    t[k] = (s * v).cast<float>();
-  }
-  FeatureSet f = raw;
-  DeskewSet(raw.sharp, raw.sharp_t, dt_s, R, t, &f.sharp);
-  DeskewSet(raw.less_sharp, raw.less_sharp_t, dt_s, R, t, &f.less_sharp);
-  DeskewSet(raw.flat, raw.flat_t, dt_s, R, t, &f.flat);
-  DeskewSet(raw.less_flat, raw.less_flat_t, dt_s, R, t, &f.less_flat);
+  thread_local std::unique_ptr<DeskewTable> table;  // 54 kB, kept between calls
+  if (!table) table = std::make_unique<DeskewTable>();
+  table->Reset(LogSO3(T_prev_cur.linear()), T_prev_cur.translation());
+  FeatureSet f;
+  f.sharp_t = raw.sharp_t;
+  f.less_sharp_t = raw.less_sharp_t;
+  f.flat_t = raw.flat_t;
+  f.less_flat_t = raw.less_flat_t;
+  table->Apply(raw.sharp, raw.sharp_t, dt_s, &f.sharp);
+  table->Apply(raw.less_sharp, raw.less_sharp_t, dt_s, &f.less_sharp);
+  table->Apply(raw.flat, raw.flat_t, dt_s, &f.flat);
+  table->Apply(raw.less_flat, raw.less_flat_t, dt_s, &f.less_flat);
   return f;
 }
 

@@ -58,7 +58,10 @@ FeatureSet DeskewFeatures(const FeatureSet& raw, const Eigen::Isometry3d& T_prev
 // Key of the voxel (edge leaf_m = 1 / inv_leaf) holding p: 21 bits per axis.
 inline uint64_t VoxelKey(const Eigen::Vector3f& p, float inv_leaf) {
   auto cell = [&](float v) {
-    return static_cast<uint64_t>(int64_t(std::floor(v * inv_leaf)) + (1 << 20)) & 0x1FFFFF;
+    const float f = v * inv_leaf;
+    int64_t i = static_cast<int64_t>(f);  // = floor(f): truncation, one down below zero
+    i -= static_cast<float>(i) > f;
+    return static_cast<uint64_t>(i + (1 << 20)) & 0x1FFFFF;
   };
   return (cell(p.x()) << 42) | (cell(p.y()) << 21) | cell(p.z());
 }
