@@ -27,3 +27,5 @@ if(P3_PARTS STREQUAL "all" OR "sim" IN_LIST P3_PARTS)
 endif()
 # Front-end dump (exact hex floats) and per-stage medians, to compare two builds byte for byte.
 p3_executable(lidar_front_dump SOURCES front_dump.cpp DEPS p3_lidar_slam)
+p3_gtest(test_lidar_front_equivalence SOURCES test_front_equivalence.cpp DEPS p3_lidar_slam
+  LABELS unit lidar TIMEOUT 60)
