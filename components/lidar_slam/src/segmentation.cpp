@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "p3/lidar/covariance.h"
 #include "p3/lidar/preprocess.h"
@@ -58,22 +59,27 @@ void SegmentClusters(const RangeImage& img, const LidarParams& p, std::vector<in
   }
   const float sin_h = std::sin(alpha_h), cos_h = std::cos(alpha_h);
   const float tan_theta = std::tan(static_cast<float>(p.segment_theta_deg * M_PI / 180.0));
-  std::vector<int> queue(img.range.size());
-  std::vector<int> members;
+  thread_local std::vector<int> queue, members;    // kept between scans
+  thread_local std::vector<int> queue_r, queue_c;  // row and column of queue[i]
+  queue.resize(img.range.size());
+  queue_r.resize(img.range.size());
+  queue_c.resize(img.range.size());
   std::vector<uint8_t> row_hit(R);
   int next_id = 3;
   for (int start = 0; start < R * C; ++start) {
     if (L[start] != 0 || img.range[start] < 0) continue;
     const int id = next_id++;
     size_t head = 0, tail = 0;
-    queue[tail++] = start;
+    queue[tail] = start;
+    queue_r[tail] = start / C;
+    queue_c[tail++] = start % C;
     L[start] = id;
     members.clear();
     std::fill(row_hit.begin(), row_hit.end(), 0);
     while (head < tail) {
-      const int k = queue[head++];
+      const int k = queue[head], r = queue_r[head], col = queue_c[head];
+      ++head;
       members.push_back(k);
-      const int r = k / C, col = k % C;
       row_hit[r] = 1;
       const int nb_r[4] = {r - 1, r + 1, r, r};
       const int nb_c[4] = {col, col, (col + C - 1) % C, (col + 1) % C};
@@ -89,7 +95,9 @@ void SegmentClusters(const RangeImage& img, const LidarParams& p, std::vector<in
         const float den = d1 - d2 * (n < 2 ? cos_v[vr] : cos_h);
         if (num > tan_theta * den || den <= 0) {
           L[q] = id;
-          queue[tail++] = q;
+          queue[tail] = q;
+          queue_r[tail] = nb_r[n];
+          queue_c[tail++] = nb_c[n];
         }
       }
     }
@@ -109,83 +117,167 @@ void SegmentClusters(const RangeImage& img, const LidarParams& p, std::vector<in
 
 namespace {
 
-void DeskewSet(const PointVec& in, const std::vector<float>& t, double dt_s,
-               const std::vector<Eigen::Matrix3f>& R, const std::vector<Eigen::Vector3f>& v,
-               PointVec* out) {
-  const int steps = static_cast<int>(R.size()) - 1;
-  out->resize(in.size());
-  for (size_t i = 0; i < in.size(); ++i) {
-    const double s = std::clamp(t[i] / dt_s, 0.0, 2.0);
-    const int k = static_cast<int>(std::lround(s / 2.0 * steps));
-    (*out)[i] = R[k] * in[i] + v[k];
+// Pose at fraction s = tau / dt of the interval, quantised in [0, 2] (kSteps + 1 values),
+// each computed on first use.
+class DeskewTable {
+ public:
+  static constexpr int kSteps = 1024;
+  void Reset(const Eigen::Vector3d& w, const Eigen::Vector3d& v) {
+    w_ = w;
+    v_ = v;
+    std::fill(std::begin(done_), std::end(done_), 0);
   }
-}
+  void Apply(const PointVec& in, const std::vector<float>& t, double dt_s, PointVec* out) {
+    out->resize(in.size());
+    for (size_t i = 0; i < in.size(); ++i) {
+      const double s = std::clamp(t[i] / dt_s, 0.0, 2.0);
+      const int k = static_cast<int>(std::lround(s / 2.0 * kSteps));
+      if (!done_[k]) {
+        const double sk = 2.0 * k / kSteps;
+        R_[k] = ExpSO3(sk * w_).cast<float>();
+        t_[k] = (sk * v_).cast<float>();
+        done_[k] = 1;
+      }
+      (*out)[i] = R_[k] * in[i] + t_[k];
+    }
+  }
+
+ private:
+  Eigen::Vector3d w_, v_;
+  Eigen::Matrix3f R_[kSteps + 1];
+  Eigen::Vector3f t_[kSteps + 1];
+  uint8_t done_[kSteps + 1] = {};
+};
 
 }  // namespace
 
 FeatureSet DeskewFeatures(const FeatureSet& raw, const Eigen::Isometry3d& T_prev_cur, double dt_s) {
   if (!(dt_s > 0)) return raw;
-  const Eigen::Vector3d w = LogSO3(T_prev_cur.linear());
-  const Eigen::Vector3d v = T_prev_cur.translation();
-  constexpr int kSteps = 1024;  // fraction tau/dt quantised in [0, 2]
-  std::vector<Eigen::Matrix3f> R(kSteps + 1);
-  std::vector<Eigen::Vector3f> t(kSteps + 1);
-  for (int k = 0; k <= kSteps; ++k) {
-    const double s = 2.0 * k / kSteps;
-    R[k] = ExpSO3(s * w).cast<float>();
-    t[k] = (s * v).cast<float>();
-  }
-  FeatureSet f = raw;
-  DeskewSet(raw.sharp, raw.sharp_t, dt_s, R, t, &f.sharp);
-  DeskewSet(raw.less_sharp, raw.less_sharp_t, dt_s, R, t, &f.less_sharp);
-  DeskewSet(raw.flat, raw.flat_t, dt_s, R, t, &f.flat);
-  DeskewSet(raw.less_flat, raw.less_flat_t, dt_s, R, t, &f.less_flat);
+  thread_local std::unique_ptr<DeskewTable> table;  // 54 kB, kept between calls
+  if (!table) table = std::make_unique<DeskewTable>();
+  table->Reset(LogSO3(T_prev_cur.linear()), T_prev_cur.translation());
+  FeatureSet f;
+  f.sharp_t = raw.sharp_t;
+  f.less_sharp_t = raw.less_sharp_t;
+  f.flat_t = raw.flat_t;
+  f.less_flat_t = raw.less_flat_t;
+  table->Apply(raw.sharp, raw.sharp_t, dt_s, &f.sharp);
+  table->Apply(raw.less_sharp, raw.less_sharp_t, dt_s, &f.less_sharp);
+  table->Apply(raw.flat, raw.flat_t, dt_s, &f.flat);
+  table->Apply(raw.less_flat, raw.less_flat_t, dt_s, &f.less_flat);
   return f;
 }
 
+namespace {
+
+// Open-addressing hash of voxel keys (linear probing, load <= 0.5), kept between calls.
+struct VoxelHash {
+  struct Slot {
+    uint64_t key;
+    int32_t voxel;  // -1 = empty
+  };
+  std::vector<Slot> slots;
+  std::vector<uint64_t> keys;  // per voxel, for rehashing
+  int shift = 64;
+
+  void Reset(size_t n_pts) {
+    size_t cap = 1024;
+    while (cap < n_pts / 2) cap <<= 1;  // grows when more than cap / 2 voxels
+    Resize(cap);
+    keys.clear();
+  }
+  void Resize(size_t cap) {
+    slots.assign(cap, Slot{0, -1});
+    shift = 64 - __builtin_ctzll(cap);
+  }
+  // Fibonacci hashing: the top bits of the product mix all three 21-bit fields.
+  size_t Home(uint64_t k) const { return (k * 0x9E3779B97F4A7C15ull) >> shift; }
+  void Insert(uint64_t k, int32_t v) {
+    const size_t mask = slots.size() - 1;
+    size_t h = Home(k);
+    while (slots[h].voxel >= 0) h = (h + 1) & mask;
+    slots[h] = Slot{k, v};
+  }
+  // Voxel id of key k; a new id (= number of voxels so far) when k is new.
+  int32_t Find(uint64_t k) {
+    const size_t mask = slots.size() - 1;
+    size_t h = Home(k);
+    while (slots[h].voxel >= 0) {
+      if (slots[h].key == k) return slots[h].voxel;
+      h = (h + 1) & mask;
+    }
+    const int32_t v = static_cast<int32_t>(keys.size());
+    slots[h] = Slot{k, v};
+    keys.push_back(k);
+    if (2 * keys.size() > slots.size()) {  // grow and rehash
+      Resize(2 * slots.size());
+      for (size_t i = 0; i < keys.size(); ++i) Insert(keys[i], static_cast<int32_t>(i));
+    }
+    return v;
+  }
+};
+
+struct VoxelWork {
+  VoxelHash hash;
+  std::vector<int32_t> voxel_of;
+  std::vector<Eigen::Vector3f> sum;
+  std::vector<int> cnt;
+  std::vector<float> best_d2;
+  std::vector<uint32_t> best;
+  std::vector<uint8_t> chosen;
+};
+
+}  // namespace
+
+// Per occupied voxel (numbered in order of first occurrence) the centroid, summed in input
+// order, then the first return nearest to it; output in input order.
 std::vector<uint32_t> VoxelDownsampleIndices(const PointVec& pts, double leaf_m) {
   std::vector<uint32_t> out;
   if (leaf_m <= 0) {
-    for (uint32_t i = 0; i < pts.size(); ++i) out.push_back(i);
+    out.resize(pts.size());
+    for (uint32_t i = 0; i < pts.size(); ++i) out[i] = i;
     return out;
   }
-  // Open-addressing hash of voxel keys (linear probing, load <= 0.5): centroid per voxel, then
-  // the return nearest to it.
+  thread_local VoxelWork w;
   const float inv = static_cast<float>(1.0 / leaf_m);
-  size_t cap = 16;
-  while (cap < 2 * pts.size()) cap <<= 1;
-  constexpr uint64_t kEmpty = ~uint64_t(0);
-  std::vector<uint64_t> key(cap, kEmpty);
-  std::vector<int32_t> slot_of(pts.size());
-  std::vector<int32_t> voxel(cap, -1);
-  std::vector<Eigen::Vector3f> sum;
-  std::vector<int> cnt;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    const uint64_t k = VoxelKey(pts[i], inv);
-    size_t h = (k * 0x9E3779B97F4A7C15ull) >> 20 & (cap - 1);
-    while (key[h] != kEmpty && key[h] != k) h = (h + 1) & (cap - 1);
-    if (key[h] == kEmpty) {
-      key[h] = k;
-      voxel[h] = static_cast<int32_t>(sum.size());
-      sum.push_back(Eigen::Vector3f::Zero());
-      cnt.push_back(0);
+  const size_t n = pts.size();
+  w.hash.Reset(n);
+  w.voxel_of.resize(n);
+  w.sum.clear();
+  w.cnt.clear();
+  uint64_t last_key = 0;
+  int32_t last_v = -1;
+  for (size_t i = 0; i < n; ++i) {
+    // Consecutive returns of a ring mostly share a voxel: skip the hash then.
+    const uint64_t key = VoxelKey(pts[i], inv);
+    const int32_t v = (last_v >= 0 && key == last_key) ? last_v : w.hash.Find(key);
+    last_key = key;
+    last_v = v;
+    if (v == static_cast<int32_t>(w.sum.size())) {
+      w.sum.push_back(Eigen::Vector3f::Zero());
+      w.cnt.push_back(0);
     }
-    slot_of[i] = voxel[h];
-    sum[voxel[h]] += pts[i];
-    cnt[voxel[h]]++;
+    w.voxel_of[i] = v;
+    w.sum[v] += pts[i];
+    w.cnt[v]++;
   }
-  std::vector<float> best_d2(sum.size(), std::numeric_limits<float>::max());
-  out.assign(sum.size(), 0);
-  for (size_t v = 0; v < sum.size(); ++v) sum[v] /= static_cast<float>(cnt[v]);
-  for (size_t i = 0; i < pts.size(); ++i) {
-    const int v = slot_of[i];
-    const float d2 = (pts[i] - sum[v]).squaredNorm();
-    if (d2 < best_d2[v]) {
-      best_d2[v] = d2;
-      out[v] = static_cast<uint32_t>(i);
+  const size_t nv = w.sum.size();
+  w.best_d2.assign(nv, std::numeric_limits<float>::max());
+  w.best.assign(nv, 0);
+  for (size_t v = 0; v < nv; ++v) w.sum[v] /= static_cast<float>(w.cnt[v]);
+  for (size_t i = 0; i < n; ++i) {
+    const int v = w.voxel_of[i];
+    const float d2 = (pts[i] - w.sum[v]).squaredNorm();
+    if (d2 < w.best_d2[v]) {
+      w.best_d2[v] = d2;
+      w.best[v] = static_cast<uint32_t>(i);
     }
   }
-  std::sort(out.begin(), out.end());  // keep the input order
+  w.chosen.assign(n, 0);  // input order without a sort
+  for (size_t v = 0; v < nv; ++v) w.chosen[w.best[v]] = 1;
+  out.reserve(nv);
+  for (size_t i = 0; i < n; ++i)
+    if (w.chosen[i]) out.push_back(static_cast<uint32_t>(i));
   return out;
 }
 
