@@ -77,6 +77,7 @@ struct LidarOdometry::State {
   VoxelMap edge_voxels, surf_voxels;  // incremental local map (voxel leaf > 0)
   RegistrationTarget map;
   PointVec map_edges, map_surfs;
+  FeatureRegistration odo_reg, map_reg;  // searches of this scan (memory kept across scans)
   std::map<std::string, uint64_t> counters;
   std::unique_ptr<LoopClosure> loops;                          // LidarParams::loop_closure
   Eigen::Isometry3d T_kf_cur = Eigen::Isometry3d::Identity();  // since the last keyframe
@@ -347,19 +348,20 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
   // their final association (the same correspondences at the same pose).
   RegistrationOptions first_oo = oo;
   first_oo.final_association = !skew;
-  auto odo_reg = std::make_unique<FeatureRegistration>(S.prev);
-  RegistrationResult odo = odo_reg->Run(f.sharp, f.flat, pred, first_oo);
+  FeatureRegistration& odo_reg = S.odo_reg;
+  odo_reg.SetTarget(S.prev);
+  RegistrationResult odo = odo_reg.Run(f.sharp, f.flat, pred, first_oo);
   if (skew && odo.ok && !S.first_raw.less_flat.empty()) {
     // Second scan: both sweeps can now be deskewed with the first motion estimate.
     for (int pass = 0; pass < 2 && odo.ok; ++pass) {
       const Eigen::Isometry3d T = odo.T_target_source;
       const FeatureSet first = DeskewFeatures(S.first_raw, T, dt);
       S.prev.Build(first.less_sharp, first.less_flat);
-      odo_reg = std::make_unique<FeatureRegistration>(S.prev);  // new target
+      odo_reg.SetTarget(S.prev);  // new target
       S.keyframes.clear();
       S.PushKeyframe(Eigen::Isometry3d::Identity(), first.less_sharp, first.less_flat);
       f = DeskewFeatures(raw, T, dt);
-      odo = odo_reg->Run(f.sharp, f.flat, T, first_oo);
+      odo = odo_reg.Run(f.sharp, f.flat, T, first_oo);
     }
     S.RebuildMap();
     S.first_raw = FeatureSet();
@@ -371,12 +373,12 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
     const Vector6d change = PoseError(odo.T_target_source, pred);
     if (odo.ok && (change.head<3>().norm() > 0.01 || change.tail<3>().norm() > 1e-3)) {
       f = DeskewFeatures(raw, odo.T_target_source, dt);
-      odo = odo_reg->Run(f.sharp, f.flat, odo.T_target_source, oo);
+      odo = odo_reg.Run(f.sharp, f.flat, odo.T_target_source, oo);
     } else {  // final association only (zero iterations)
       const int iterations = odo.iterations;
       RegistrationOptions final_oo = oo;
       final_oo.max_iterations = 0;
-      odo = odo_reg->Run(f.sharp, f.flat, odo.T_target_source, final_oo);
+      odo = odo_reg.Run(f.sharp, f.flat, odo.T_target_source, final_oo);
       odo.iterations = iterations;
     }
   }
@@ -397,7 +399,8 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
     mo.keep_correspondences = false;
     mo.converge_dt_m = p.map_converge_dt_m;
     mo.converge_dr_rad = p.map_converge_dr_rad;
-    const RegistrationResult map = RegisterFeatures(me, ms, S.map, T_map_cur, mo);
+    S.map_reg.SetTarget(S.map);  // new source points
+    const RegistrationResult map = S.map_reg.Run(me, ms, T_map_cur, mo);
     r.counters.map_correspondences = map.num_correspondences;
     r.counters.map_iterations = map.iterations;
     if (map.ok) {

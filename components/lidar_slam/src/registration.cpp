@@ -161,13 +161,15 @@ struct SearchCache {
   std::vector<Match> fits;    // every primitive fitted
   std::vector<Cached> cache;  // per source point (edges first)
   double max_d2 = -1;         // search bound the entries were found with
-  // Keeps the entries only for the same source size and search bound.
+  bool valid = false;         // false: forget every entry at the next Prepare
+  // Keeps the entries only for the same source size and search bound; keeps the memory.
   void Prepare(size_t n_src, double d2) {
-    if (cache.size() == n_src && max_d2 == d2) return;
+    if (valid && cache.size() == n_src && max_d2 == d2) return;
     cache.assign(n_src, Cached{});
     fits.clear();
     fits.reserve(n_src);
     max_d2 = d2;
+    valid = true;
   }
 };
 
@@ -393,14 +395,22 @@ RegistrationResult RegisterPointToPlane(const std::vector<Eigen::Vector3f>& src,
 
 namespace p3::lidar {
 
-FeatureRegistration::FeatureRegistration(const RegistrationTarget& target)
-    : target_(&target), cache_(std::make_unique<SearchCache>()) {}
+FeatureRegistration::FeatureRegistration() : cache_(std::make_unique<SearchCache>()) {}
+FeatureRegistration::FeatureRegistration(const RegistrationTarget& target) : FeatureRegistration() {
+  SetTarget(target);
+}
 FeatureRegistration::~FeatureRegistration() = default;
+
+void FeatureRegistration::SetTarget(const RegistrationTarget& target) {
+  target_ = &target;
+  cache_->valid = false;
+}
 
 RegistrationResult FeatureRegistration::Run(const std::vector<Eigen::Vector3f>& src_edges,
                                             const std::vector<Eigen::Vector3f>& src_surfs,
                                             const Eigen::Isometry3d& guess,
                                             const RegistrationOptions& opt) {
+  if (!target_) return {};
   Solver s(&src_edges, &src_surfs, &target_->edges, &target_->surfs, opt, cache_.get());
   return s.Run(guess);
 }

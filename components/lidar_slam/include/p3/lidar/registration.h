@@ -99,21 +99,25 @@ RegistrationResult RegisterFeatures(const std::vector<Eigen::Vector3f>& src_edge
 // Registrations of one source layout (same points, e.g. deskewed again, in the same order)
 // against one target: each point's nearest-neighbour search and fitted primitive is reused
 // by a later call while its transformed position stays within reuse_match_dist_m of where it
-// was searched (as within one registration). The target must outlive this object and not be
-// rebuilt meanwhile.
+// was searched (as within one registration). The target must stay alive and unchanged until
+// the next SetTarget. Kept across scans, the object keeps its memory (no per-scan allocation).
 struct SearchCache;
 class FeatureRegistration {
  public:
+  FeatureRegistration();
   explicit FeatureRegistration(const RegistrationTarget& target);
   ~FeatureRegistration();
+  // New target, or new source points: forgets every search.
+  void SetTarget(const RegistrationTarget& target);
   FeatureRegistration(const FeatureRegistration&) = delete;
   FeatureRegistration& operator=(const FeatureRegistration&) = delete;
+  // Empty result (ok false) without a target.
   RegistrationResult Run(const std::vector<Eigen::Vector3f>& src_edges,
                          const std::vector<Eigen::Vector3f>& src_surfs,
                          const Eigen::Isometry3d& guess, const RegistrationOptions& opt);
 
  private:
-  const RegistrationTarget* target_;
+  const RegistrationTarget* target_ = nullptr;
   std::unique_ptr<SearchCache> cache_;
 };
 
