@@ -276,22 +276,37 @@ class Solver {
     return e <= opt_.huber_delta_m ? 1.0 : opt_.huber_delta_m / e;
   }
 
+  // Sum of w J^T J, w J^T r and r^2 over the matches. A plane's residual is one row: its
+  // J = [n^T, (R p x n)^T] (n^T times d(p')/d(dt, dr), Residual) enters as a rank-1 update.
   void NormalEquations(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, Matrix6d* H, Vector6d* g,
                        double* sq) const {
-    H->setZero();
-    g->setZero();
-    *sq = 0;
+    Matrix6d Hs = Matrix6d::Zero();
+    Vector6d gs = Vector6d::Zero();
+    double sqs = 0;
     for (int f : matches_) {
       const Match& m = sc_->fits[f];
       const Eigen::Vector3d Rp = R * Src(m.src), pw = Rp + t;
+      if (m.is_plane) {
+        const double r = m.v.dot(pw - m.c);
+        Vector6d j;
+        j << m.v, Rp.cross(m.v);
+        const double w = Weight(Eigen::Vector3d(r, 0, 0));
+        Hs.selfadjointView<Eigen::Upper>().rankUpdate(j, w);
+        gs += (w * r) * j;
+        sqs += r * r;
+        continue;
+      }
       Eigen::Vector3d r;
       Eigen::Matrix<double, 3, 6> J;
       Residual(m, Rp, pw, &r, &J);
       const double w = Weight(r);
-      *H += w * J.transpose() * J;
-      *g += w * J.transpose() * r;
-      *sq += r.squaredNorm();
+      Hs.triangularView<Eigen::Upper>() += w * J.transpose() * J;
+      gs += w * J.transpose() * r;
+      sqs += r.squaredNorm();
     }
+    *H = Hs.selfadjointView<Eigen::Upper>();
+    *g = gs;
+    *sq = sqs;
   }
 
   // Gauss-Newton step restricted to the well-constrained eigen-directions.
