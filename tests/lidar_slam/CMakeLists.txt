@@ -24,4 +24,7 @@ if(P3_PARTS STREQUAL "all" OR "sim" IN_LIST P3_PARTS)
   p3_gtest(test_lidar_sim_loop SOURCES test_sim_loop.cpp DEPS p3_lidar_slam
     LABELS lidar sim TIMEOUT 240)
   add_dependencies(test_lidar_sim_loop p3_sim_cli)
+  p3_gtest(test_lidar_sim_corner SOURCES test_sim_corner.cpp DEPS p3_lidar_slam
+    LABELS lidar sim TIMEOUT 120)
+  add_dependencies(test_lidar_sim_corner p3_sim_cli)
 endif()

@@ -98,11 +98,15 @@ SensorModel GuessModel(const LidarScan& scan, const Polar& pol, double* lo, doub
   *lo = el[k];
   std::nth_element(el.begin(), el.end() - 1 - k, el.end());
   *hi = el[el.size() - 1 - k];
-  auto near = [](double a, double b, double tol) { return std::fabs(a - b) < tol; };
-  if (scan.ring_count == 16 || (near(*lo, -15, 1.0) && near(*hi, 15, 1.0)))
-    return SensorModel::kVlp16;
-  if (scan.ring_count == 32 || (near(*lo, -30.67, 1.0) && near(*hi, 10.67, 1.0)))
-    return SensorModel::kHdl32;
+  // A model fits when its bottom beam is seen (+-1 deg) and no return lies above its top beam
+  // (+1 deg). The top beams may see little or nothing (open sky): in an open street the 99.5th
+  // percentile of an HDL-32E sweep falls one beam low (9.33 deg), and a required top match
+  // made such sweeps a 64-ring uniform model (no ground found, track lost).
+  auto fits = [&](double bottom, double top) {
+    return std::fabs(*lo - bottom) < 1.0 && *hi < top + 1.0 && *hi > 0.5 * (bottom + top);
+  };
+  if (scan.ring_count == 16 || fits(-15, 15)) return SensorModel::kVlp16;
+  if (scan.ring_count == 32 || fits(-30.67, 10.67)) return SensorModel::kHdl32;
   if (scan.ring_count == 64 || (*lo > -26.5 && *lo < -22.5 && *hi > 0.0 && *hi < 5.0))
     return SensorModel::kHdl64;
   return SensorModel::kUniform;
