@@ -69,6 +69,11 @@ void Run(benchmark::State& state, const std::vector<p3::lidar::LidarScan>& scans
     keyframes += r.is_keyframe;
   }
   for (const auto& [name, v] : st) state.counters[name + "_ms_median"] = Median(v);
+  // Keyframe scans also rebuild the map: the mean carries that cost, the median may not.
+  double sum = 0;
+  for (double ms : st["total"]) sum += ms;
+  state.counters["total_ms_mean"] =
+      sum / static_cast<double>(std::max<size_t>(1, st["total"].size()));
   for (const auto& [name, v] : counts) state.counters[name + "_median"] = Median(v);
   state.counters["points"] = static_cast<double>(scans[0].points.size());
   state.counters["keyframe_fraction"] =

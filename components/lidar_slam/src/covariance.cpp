@@ -35,8 +35,11 @@ Vector6d PoseError(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_re
 Eigen::Matrix3d PolarToCartesianCov(const Eigen::Vector3d& p, const PolarNoise& noise) {
   const double d = p.norm();
   if (d < 1e-9) return Eigen::Matrix3d::Identity() * noise.range_m * noise.range_m;
-  const double w = std::asin(std::clamp(p.z() / d, -1.0, 1.0)), a = std::atan2(p.y(), p.x());
-  const double cw = std::cos(w), sw = std::sin(w), ca = std::cos(a), sa = std::sin(a);
+  // Elevation w and azimuth a from the point itself: cos w = rho/d, sin w = z/d, cos a = x/rho,
+  // sin a = y/rho (rho = horizontal range; a = 0 on the vertical axis).
+  const double rho = std::sqrt(p.x() * p.x() + p.y() * p.y());
+  const double cw = rho / d, sw = p.z() / d;
+  const double ca = rho > 0 ? p.x() / rho : 1.0, sa = rho > 0 ? p.y() / rho : 0.0;
   Eigen::Matrix3d J;  // d(x, y, z) / d(d, w, a)
   J << cw * ca, -d * sw * ca, -d * cw * sa, cw * sa, -d * sw * sa, d * cw * ca, sw, d * cw, 0;
   const Eigen::Vector3d s2(noise.range_m * noise.range_m, noise.vertical_rad * noise.vertical_rad,
