@@ -3,8 +3,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
-#include <unordered_map>
+#include <vector>
 
 namespace p3::lidar {
 
@@ -168,7 +169,13 @@ Matrix6d HessianCovariance(const std::vector<Correspondence>& corr,
   // contributions are summed before the noise is applied, which carries the correlation).
   const Eigen::Matrix3d R = T_target_source.linear();
   Matrix6d H = Matrix6d::Zero(), M = Matrix6d::Zero();
-  std::unordered_map<uint64_t, std::pair<Eigen::Matrix<double, 6, 3>, Eigen::Vector3d>> target;
+  // Target returns by (line/plane tree, index): slot in `target`, dense (indices are tree sizes).
+  uint32_t max_index = 0;
+  for (const Correspondence& c : corr)
+    for (const TargetReturn& b : c.fit) max_index = std::max(max_index, b.index);
+  std::vector<int32_t> slot[2];
+  for (auto& v : slot) v.assign(corr.empty() ? 0 : max_index + 1, -1);
+  std::vector<std::pair<Eigen::Matrix<double, 6, 3>, Eigen::Vector3d>> target;
   target.reserve(corr.size() * 2);
   for (const Correspondence& c : corr) {
     Eigen::Matrix<double, 3, 6> Jp;
@@ -186,16 +193,15 @@ Matrix6d HessianCovariance(const std::vector<Correspondence>& corr,
     const Eigen::Matrix<double, 6, 3> Ga = c.weight * J.transpose() * P * R;
     M += Ga * PolarToCartesianCov(c.src, noise) * Ga.transpose();
     for (const TargetReturn& b : c.fit) {
-      const uint64_t key = (uint64_t(c.is_plane) << 32) | b.index;
-      auto it = target.find(key);
-      if (it == target.end())
-        it =
-            target.emplace(key, std::make_pair(Eigen::Matrix<double, 6, 3>::Zero(), b.point)).first;
-      it->second.first += c.weight * J.transpose() * b.dr_db;
+      int32_t& k = slot[c.is_plane][b.index];
+      if (k < 0) {
+        k = static_cast<int32_t>(target.size());
+        target.emplace_back(Eigen::Matrix<double, 6, 3>::Zero(), b.point);
+      }
+      target[k].first += c.weight * J.transpose() * b.dr_db;
     }
   }
-  for (const auto& [key, g] : target)
-    M += g.first * PolarToCartesianCov(g.second, noise) * g.first.transpose();
+  for (const auto& [G, point] : target) M += G * PolarToCartesianCov(point, noise) * G.transpose();
   const Matrix6d Hi = H.ldlt().solve(Matrix6d::Identity());
   const Matrix6d C = Hi * M * Hi;
   return 0.5 * (C + C.transpose());
