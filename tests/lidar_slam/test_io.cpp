@@ -183,5 +183,32 @@ TEST(PoseLines, TumAndCov) {
   EXPECT_EQ(std::count(l.begin(), l.end(), ' '), 36);
 }
 
+TEST(PoseLines, ReadTumPosesRoundTripAndErrors) {
+  const std::string path = ::testing::TempDir() + "/p3_read_tum.tum";
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(4, -5, 6);
+  {
+    std::ofstream f(path);
+    f << "# t x y z qx qy qz qw\n\n" << TumLine(10.5, T) << "\n";
+  }
+  std::vector<double> t;
+  const std::vector<Eigen::Isometry3d> poses = ReadTumPoses(path, &t);
+  ASSERT_EQ(poses.size(), 1u);
+  EXPECT_DOUBLE_EQ(t[0], 10.5);
+  EXPECT_LT((poses[0].matrix() - T.matrix()).cwiseAbs().maxCoeff(), 1e-6);
+  {
+    std::ofstream f(path, std::ios::app);
+    f << "11.0 1 2 3 0 0 0\n";  // one field short
+  }
+  try {
+    ReadTumPoses(path);
+    FAIL() << "no error on a malformed line";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("p3_read_tum.tum:4:"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ReadTumPoses(path + ".missing"), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace p3::lidar

@@ -10,8 +10,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,19 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<Eigen::Vector3d> ReadTumPositions(const std::string& path) {
-  std::ifstream f(path);
-  std::vector<Eigen::Vector3d> out;
-  std::string line;
-  while (std::getline(f, line)) {
-    std::istringstream s(line);
-    double t, x, y, z;
-    if (line.empty() || line[0] == '#' || !(s >> t >> x >> y >> z)) continue;
-    out.emplace_back(x, y, z);
-  }
-  return out;
-}
-
 TEST(SimCorner, OpenSkyCornerKeepsTrack) {
   const char* bin = std::getenv("P3_BIN_DIR");
   const char* src = std::getenv("P3_SOURCE_DIR");
@@ -45,20 +30,15 @@ TEST(SimCorner, OpenSkyCornerKeepsTrack) {
                           "/tests/lidar_slam/scenarios/urban-canyon-long-corner.yaml --output " +
                           dir.string() + " --format bin --quiet";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  const auto truth = ReadTumPositions((dir / "truth/lidar.tum").string());
+  const auto truth = ReadTumPoses((dir / "truth/lidar.tum").string());
   const auto files = ListScanFiles((dir / "lidar").string());
   ASSERT_EQ(files.size(), truth.size());
   ASSERT_GT(files.size(), 200u);
   LidarOdometry odom;
   int wrong_rings = 0, no_ground = 0;
   double max_err = 0, end_err = 0;
-  Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
-  {  // The map frame is the first LiDAR frame: truth heading at the start is south (-y).
-    std::ifstream f((dir / "truth/lidar.tum").string());
-    double t, x, y, z, qx, qy, qz, qw;
-    f >> t >> x >> y >> z >> qx >> qy >> qz >> qw;
-    R0 = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-  }
+  // The map frame is the first LiDAR frame: truth heading at the start is south (-y).
+  const Eigen::Matrix3d R0 = truth[0].linear();
   for (size_t k = 0; k < files.size(); ++k) {
     LidarScan scan = ReadScanFile(files[k]);
     scan.stamp = core::GpsTime::FromSeconds(k * 0.1);
@@ -68,8 +48,8 @@ TEST(SimCorner, OpenSkyCornerKeepsTrack) {
     if (r.counters.rings != 32) ++wrong_rings;
     if (r.counters.ground_points < 10000) ++no_ground;
     // Error after aligning the first pose (rigid: the estimate is in the first LiDAR frame).
-    const Eigen::Vector3d p = R0 * r.T_map_lidar.translation() + truth[0];
-    end_err = (p - truth[k]).norm();
+    const Eigen::Vector3d p = R0 * r.T_map_lidar.translation() + truth[0].translation();
+    end_err = (p - truth[k].translation()).norm();
     max_err = std::max(max_err, end_err);
   }
   std::printf(

@@ -31,23 +31,6 @@ std::string Env(const char* k) {
   return v ? v : "";
 }
 
-std::vector<Eigen::Isometry3d> ReadTum(const std::string& path) {
-  std::ifstream f(path);
-  std::vector<Eigen::Isometry3d> out;
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream s(line);
-    double t, x, y, z, qx, qy, qz, qw;
-    if (!(s >> t >> x >> y >> z >> qx >> qy >> qz >> qw)) continue;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-    T.translation() = Eigen::Vector3d(x, y, z);
-    out.push_back(T);
-  }
-  return out;
-}
-
 std::vector<double> ReadTimes(const std::string& path) {
   std::ifstream f(path);
   std::vector<double> out;
@@ -155,7 +138,7 @@ class SimDrift : public ::testing::Test {
       ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
       cleanup_ = true;
     }
-    truth_ = ReadTum(dir_ + "/truth/lidar.tum");
+    truth_ = ReadTumPoses(dir_ + "/truth/lidar.tum");
     const std::vector<double> times = ReadTimes(dir_ + "/lidar/times.txt");
     const std::vector<std::string> files = ListScanFiles(dir_ + "/lidar");
     ASSERT_GT(files.size(), 50u);

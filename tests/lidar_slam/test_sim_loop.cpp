@@ -6,8 +6,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "p3/lidar/covariance.h"
 #include "p3/lidar/io.h"
@@ -18,23 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<Eigen::Isometry3d> ReadTum(const std::string& path) {
-  std::ifstream f(path);
-  std::vector<Eigen::Isometry3d> out;
-  std::string line;
-  while (std::getline(f, line)) {
-    std::istringstream s(line);
-    double t, x, y, z, qx, qy, qz, qw;
-    if (line.empty() || line[0] == '#' || !(s >> t >> x >> y >> z >> qx >> qy >> qz >> qw))
-      continue;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-    T.translation() = Eigen::Vector3d(x, y, z);
-    out.push_back(T);
-  }
-  return out;
-}
-
 TEST(SimLoop, LoopsCloseOnlyOnTheRevisit) {
   const char* bin = std::getenv("P3_BIN_DIR");
   const char* src = std::getenv("P3_SOURCE_DIR");
@@ -44,7 +25,7 @@ TEST(SimLoop, LoopsCloseOnlyOnTheRevisit) {
                           "/tools/sim/scenarios/urban-canyon-loop.yaml --output " + dir.string() +
                           " --quiet";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  const auto truth = ReadTum((dir / "truth/lidar.tum").string());
+  const auto truth = ReadTumPoses((dir / "truth/lidar.tum").string());
   const auto files = ListScanFiles((dir / "lidar").string());
   ASSERT_EQ(files.size(), truth.size());
   LidarParams p;

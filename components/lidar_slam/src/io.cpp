@@ -356,6 +356,30 @@ std::string TumLine(double t_s, const Eigen::Isometry3d& T) {
   return b;
 }
 
+std::vector<Eigen::Isometry3d> ReadTumPoses(const std::string& path,
+                                            std::vector<double>* stamps_s) {
+  std::ifstream f(path);
+  if (!f) Fail(path, 0, "cannot open");
+  std::vector<Eigen::Isometry3d> out;
+  if (stamps_s) stamps_s->clear();
+  std::string line;
+  for (int n = 1; std::getline(f, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
+    std::istringstream s(line);
+    double t, x, y, z, qx, qy, qz, qw;
+    if (!(s >> t >> x >> y >> z >> qx >> qy >> qz >> qw))
+      Fail(path, n, "expected 't x y z qx qy qz qw'");
+    const Eigen::Quaterniond q(qw, qx, qy, qz);
+    if (!(std::fabs(q.norm() - 1.0) < 1e-3)) Fail(path, n, "quaternion not of unit norm");
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = q.normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(x, y, z);
+    out.push_back(T);
+    if (stamps_s) stamps_s->push_back(t);
+  }
+  return out;
+}
+
 std::string CovLine(double t_s, const Matrix6d& cov) {
   std::string s;
   char b[64];

@@ -19,6 +19,10 @@ std::vector<std::string> ListScanFiles(const std::string& path_or_list);
 
 // TUM line "t x y z qx qy qz qw", t printed %.6f.
 std::string TumLine(double t_s, const Eigen::Isometry3d& T);
+// Poses of a TUM file ('#' comments and blank lines skipped), their times in *stamps_s when
+// given. Throws std::runtime_error "FILE:LINE: reason" on a malformed line.
+std::vector<Eigen::Isometry3d> ReadTumPoses(const std::string& path,
+                                            std::vector<double>* stamps_s = nullptr);
 // ".cov" line "t c00 ... c55" (row-major).
 std::string CovLine(double t_s, const Matrix6d& cov);
 
