@@ -19,6 +19,7 @@
 #include "p3/lidar/covariance.h"
 #include "p3/lidar/io.h"
 #include "p3/lidar/odometry.h"
+#include "sim_run.h"
 
 namespace p3::lidar {
 namespace {
@@ -126,16 +127,13 @@ class SimDrift : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = Env("P3_LIDAR_SIM_DIR");
     if (dir_.empty()) {
-      const std::string bin = Env("P3_BIN_DIR"), src = Env("P3_SOURCE_DIR"),
-                        data = Env("P3_SHARED_DATA_DIR");
-      ASSERT_FALSE(bin.empty() || src.empty()) << "P3_BIN_DIR / P3_SOURCE_DIR not set";
-      dir_ =
-          (fs::temp_directory_path() / ("p3_lidar_sim_drift_" + std::to_string(getpid()))).string();
-      const std::string cmd = bin + "/p3_sim " + src +
-                              "/tools/sim/scenarios/urban-canyon-small.yaml --output " + dir_ +
-                              " --format pcd --duration " + std::to_string(kDurationS) +
-                              (data.empty() ? "" : " --data-dir " + data) + " --quiet";
-      ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+      const std::string data = Env("P3_SHARED_DATA_DIR");
+      std::string error;
+      dir_ = test::RunSimScenario("tools/sim/scenarios/urban-canyon-small.yaml", "lidar_sim_drift",
+                                  "--format pcd --duration " + std::to_string(kDurationS) +
+                                      (data.empty() ? "" : " --data-dir " + data),
+                                  &error);
+      ASSERT_FALSE(dir_.empty()) << error;
       cleanup_ = true;
     }
     truth_ = ReadTumPoses(dir_ + "/truth/lidar.tum");

@@ -10,6 +10,7 @@
 #include "p3/lidar/covariance.h"
 #include "p3/lidar/io.h"
 #include "p3/lidar/odometry.h"
+#include "sim_run.h"
 
 namespace p3::lidar {
 namespace {
@@ -17,14 +18,10 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(SimLoop, LoopsCloseOnlyOnTheRevisit) {
-  const char* bin = std::getenv("P3_BIN_DIR");
-  const char* src = std::getenv("P3_SOURCE_DIR");
-  ASSERT_TRUE(bin && src);
-  const fs::path dir = fs::temp_directory_path() / ("p3_sim_loop_" + std::to_string(getpid()));
-  const std::string cmd = std::string(bin) + "/p3_sim " + src +
-                          "/tools/sim/scenarios/urban-canyon-loop.yaml --output " + dir.string() +
-                          " --quiet";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::string error;
+  const fs::path dir =
+      test::RunSimScenario("tools/sim/scenarios/urban-canyon-loop.yaml", "sim_loop", "", &error);
+  ASSERT_FALSE(dir.empty()) << error;
   const auto truth = ReadTumPoses((dir / "truth/lidar.tum").string());
   const auto files = ListScanFiles((dir / "lidar").string());
   ASSERT_EQ(files.size(), truth.size());
