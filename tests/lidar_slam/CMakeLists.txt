@@ -32,3 +32,6 @@ endif()
 p3_executable(lidar_front_dump SOURCES front_dump.cpp DEPS p3_lidar_slam)
 p3_gtest(test_lidar_front_equivalence SOURCES test_front_equivalence.cpp DEPS p3_lidar_slam
   LABELS unit lidar TIMEOUT 60)
+# KdTree3f vs nanoflann and VoxelMap vs the former map (exact equivalence).
+p3_gtest(test_lidar_kdtree_map SOURCES test_kdtree_map.cpp DEPS p3_lidar_slam
+  LABELS unit lidar TIMEOUT 60)

@@ -5,7 +5,6 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 namespace p3::lidar {
@@ -18,25 +17,45 @@ class VoxelMap {
   void Add(uint32_t id, const std::vector<Eigen::Vector3f>& pts);
   // Drops every keyframe with id < first_live; pts = the returns given to Add for them.
   void DropBefore(uint32_t first_live, const std::vector<Eigen::Vector3f>& pts);
-  // Representatives, refreshed for the voxels changed since the last call (order unspecified).
+  // Representatives, refreshed for the voxels changed since the last call (order unspecified
+  // but deterministic: it depends only on the sequence of calls).
   const std::vector<Eigen::Vector3f>& Points();
 
  private:
-  struct Voxel {
-    std::vector<Eigen::Vector3f> pts;  // in keyframe order, then input order
-    std::vector<uint32_t> ids;
-    int32_t out = -1;  // index in out_, -1 = none
-    bool dirty = false;
+  static constexpr uint32_t kNil = 0xFFFFFFFFu;
+  struct Entry {  // one return, in its voxel's list (keyframe order, then input order)
+    Eigen::Vector3f p;
+    uint32_t id;
+    uint32_t next;
   };
-  Voxel& Touch(const Eigen::Vector3f& p);
-  void Refresh(uint64_t key, Voxel* v);
+  struct Voxel {
+    uint64_t key;
+    uint32_t head, tail;  // entries, kNil = none
+    uint32_t count;
+    int32_t out;  // index in out_, -1 = none
+    bool dirty;
+  };
+  uint32_t Touch(const Eigen::Vector3f& p);
+  uint32_t FindOrInsert(uint64_t key);
+  void Erase(uint64_t key);
+  void Rehash(size_t slots);
+  void Refresh(uint32_t v);
 
   float inv_leaf_;
   uint32_t first_live_ = 0;
-  std::unordered_map<uint64_t, Voxel> voxels_;
-  std::vector<uint64_t> dirty_;
+  // Open-addressing hash (linear probing): voxel key -> index in voxels_.
+  std::vector<uint64_t> slot_key_;
+  std::vector<uint32_t> slot_voxel_;  // kNil = empty slot
+  size_t used_slots_ = 0;
+  std::vector<Voxel> voxels_;
+  std::vector<uint32_t> free_voxels_;
+  std::vector<Entry> entries_;
+  uint32_t free_entry_ = kNil;  // list of freed entries (through Entry::next)
+  uint64_t last_key_ = 0;       // Touch shortcut: consecutive returns often share a voxel
+  uint32_t last_voxel_ = kNil;
+  std::vector<uint32_t> dirty_;  // voxels, in the order they became dirty
   std::vector<Eigen::Vector3f> out_;
-  std::vector<uint64_t> out_key_;  // voxel of each out_ entry
+  std::vector<uint32_t> out_voxel_;  // voxel of each out_ entry
 };
 
 }  // namespace p3::lidar
