@@ -17,6 +17,8 @@ p3_bench(bench_lidar_slam SOURCES bench/bench_lidar_slam.cpp DEPS p3_lidar_slam)
 if(TARGET bench_lidar_slam)
   target_compile_definitions(bench_lidar_slam PRIVATE P3_SHARED_DATA_DIR="${P3_SHARED_DATA_DIR}")
 endif()
+# Local-map keyframe update and KD-tree builds on simulator sweeps ($P3_LIDAR_BENCH_SIM_DIR).
+p3_bench(bench_lidar_map SOURCES bench/bench_lidar_map.cpp DEPS p3_lidar_slam)
 
 # DDS node (thin): converts messages and calls the library.
 if(P3_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node/CMakeLists.txt)
