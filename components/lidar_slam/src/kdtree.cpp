@@ -149,15 +149,25 @@ void KdTree3f::Impl::MiddleSplit(size_t ind, size_t count, size_t* index_out, in
 void KdTree3f::Impl::PlaneSplit(size_t ind, size_t count, int d, float cutval, size_t* lim1,
                                 size_t* lim2) {
   size_t left = 0, right = count - 1;
+  bool not_above = false;  // a return ending in [lim1, count) is not > cutval (== or NaN)
   for (;;) {
     while (left <= right && pts[ind + left][d] < cutval) ++left;
-    while (right && left <= right && pts[ind + right][d] >= cutval) --right;
+    if (left <= right) not_above |= !(pts[ind + left][d] > cutval);
+    while (right && left <= right && pts[ind + right][d] >= cutval) {
+      not_above |= !(pts[ind + right][d] > cutval);
+      --right;
+    }
     if (left > right || !right) break;
     Swap(ind + left, ind + right);
     ++left;
     --right;
   }
   *lim1 = left;
+  // Without such a return the second pass below would move nothing and end at lim1.
+  if (!not_above) {
+    *lim2 = left;
+    return;
+  }
   right = count - 1;
   for (;;) {
     while (left <= right && pts[ind + left][d] <= cutval) ++left;
