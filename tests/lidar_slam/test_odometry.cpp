@@ -29,12 +29,13 @@ struct DriveRun {
   std::vector<Eigen::Isometry3d> truth;  // T_map_lidar (map = first LiDAR frame)
 };
 
-DriveRun Drive(int scans, bool deskew, bool moving_sweep) {
+DriveRun Drive(int scans, bool deskew, bool moving_sweep, int map_every_scans = 1) {
   const test::Scene scene = test::StreetScene();
   test::SpinLidar lidar;
   lidar.noise = PolarNoise{0.02, 0.3e-3, 0.3e-3};
   LidarParams p;
   p.deskew = deskew;
+  p.map_every_scans = map_every_scans;
   LidarOdometry odom(p);
   std::mt19937 rng(5);
   DriveRun r;
@@ -83,6 +84,27 @@ TEST(SyntheticOdometry, DriftDeskewAndCovariance) {
   EXPECT_EQ(r.out[0].T_map_lidar.matrix(), Eigen::Matrix4d::Identity());
   const double drift = Drift(r);
   std::printf("synthetic 32-beam street, 24 m: drift %.3f %% of distance\n", 100 * drift);
+  EXPECT_LT(drift, 0.01);
+}
+
+TEST(SyntheticOdometry, MappingEveryThirdScan) {
+  // LeGO-LOAM's mapping interval: scan-to-map (and keyframes) on scans 3, 6, ... only; the
+  // pose follows the odometry in between and the drift stays small.
+  const DriveRun r = Drive(30, true, true, 3);
+  int mapped = 0;
+  for (size_t k = 1; k < r.out.size(); ++k) {
+    const OdometryResult& o = r.out[k];
+    ASSERT_TRUE(o.pose_valid) << k << " " << ToString(o.status) << " " << o.message;
+    const bool map_scan = k % 3 == 0;
+    mapped += o.counters.map_iterations > 0;
+    EXPECT_EQ(o.counters.map_iterations > 0, map_scan) << k;
+    if (!map_scan) {
+      EXPECT_FALSE(o.is_keyframe) << k;
+    }
+  }
+  EXPECT_EQ(mapped, 9);
+  const double drift = Drift(r);
+  std::printf("synthetic street, mapping every 3rd scan: drift %.3f %%\n", 100 * drift);
   EXPECT_LT(drift, 0.01);
 }
 

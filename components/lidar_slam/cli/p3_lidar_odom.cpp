@@ -25,6 +25,7 @@ const char* kUsage =
     "  --sensor S       auto|vlp16|hdl32|hdl64 beam layout when there is no ring field\n"
     "  --cov-method M   hessian (Censi, default) | svd (paper Algorithm 1)\n"
     "  --no-mapping     scan-to-scan odometry only\n"
+    "  --map-every N    scan-to-map every N scans (LeGO-LOAM: 3 at 10 Hz; default 1)\n"
     "  --no-azimuth-time  no per-point time from the azimuth when scans carry none (no deskew)\n"
     "  --no-drift-model   accumulate the raw relative covariances only (no drift noise)\n"
     "  --loop-closure   close loops over the keyframes (pose graph; poses jump when one closes)\n"
@@ -87,6 +88,12 @@ Options Parse(int argc, char** argv) {
       if (s != "svd" && s != "hessian") Usage("unknown --cov-method " + s);
       o.params.covariance = s == "svd" ? p3::lidar::CovarianceMethod::kSvdJacobian
                                        : p3::lidar::CovarianceMethod::kHessian;
+    } else if (a == "--map-every") {
+      const std::string s = val();
+      char* end = nullptr;
+      const long n = std::strtol(s.c_str(), &end, 10);
+      if (*end || n < 1 || n > 100) Usage("--map-every must be an integer in 1..100");
+      o.params.map_every_scans = static_cast<int>(n);
     } else if (a == "--no-mapping") {
       o.params.mapping = false;
     } else if (a == "--no-azimuth-time") {

@@ -82,6 +82,7 @@ struct LidarOdometry::State {
   std::unique_ptr<LoopClosure> loops;                          // LidarParams::loop_closure
   Eigen::Isometry3d T_kf_cur = Eigen::Isometry3d::Identity();  // since the last keyframe
   Matrix6d cov_kf_cur = Matrix6d::Zero();
+  int scans_since_map = 0;
 
   void Init(const LidarParams& params) {
     p = params;
@@ -390,7 +391,11 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
   // Scan-to-map refinement.
   Eigen::Isometry3d T_map_cur = S.T_map_last * T_prev_cur;
   t0 = CpuClock::now();
-  if (p.mapping) {
+  // LeGO-LOAM's mapping interval: between map updates the pose follows the odometry, and
+  // keyframes are taken on mapped scans only.
+  const bool map_now = p.mapping && ++S.scans_since_map >= std::max(1, p.map_every_scans);
+  if (map_now) {
+    S.scans_since_map = 0;
     const PointVec me = VoxelDownsample(f.less_sharp, p.map_edge_voxel_m);
     const PointVec ms = VoxelDownsample(f.less_flat, p.map_source_surf_voxel_m);
     RegistrationOptions mo = S.Options(p.map_max_iterations);
@@ -437,8 +442,8 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
   // Keyframe selection (distance or angle from the last keyframe).
   t0 = CpuClock::now();
   const Eigen::Isometry3d from_kf = S.keyframes.back().T_map_lidar.inverse() * T_map_cur;
-  if (from_kf.translation().norm() >= p.keyframe_dist_m ||
-      AngleOf(from_kf) >= p.keyframe_angle_deg * M_PI / 180.0) {
+  if ((map_now || !p.mapping) && (from_kf.translation().norm() >= p.keyframe_dist_m ||
+                                  AngleOf(from_kf) >= p.keyframe_angle_deg * M_PI / 180.0)) {
     S.AddKeyframe(T_map_cur, f);
     r.is_keyframe = true;
     r.loop_closed = S.CloseLoop(&T_map_cur, &r.loop_correction_m, &r.loop_message);

@@ -84,6 +84,10 @@ struct LidarParams {
   double map_converge_dt_m = 5e-4, map_converge_dr_rad = 5e-5;
   // Local map of keyframes.
   bool mapping = true;
+  // Scan-to-map every this many scans (LeGO-LOAM maps at most every 0.3 s, i.e. 3 at 10 Hz);
+  // between them T_map_lidar follows the odometry. 1 = every scan. docs/results/lidar.md has
+  // the measured cost and drift for 1-3.
+  int map_every_scans = 1;
   double keyframe_dist_m = 1.0, keyframe_angle_deg = 10.0;
   int map_keyframes = 25;
   double map_edge_voxel_m = 0.2, map_surf_voxel_m = 0.4;
