@@ -83,6 +83,7 @@ struct LidarOdometry::State {
   Eigen::Isometry3d T_kf_cur = Eigen::Isometry3d::Identity();  // since the last keyframe
   Matrix6d cov_kf_cur = Matrix6d::Zero();
   int scans_since_map = 0;
+  int keyframes_since_build = 0;
 
   void Init(const LidarParams& params) {
     p = params;
@@ -175,7 +176,11 @@ void LidarOdometry::State::AddKeyframe(const Eigen::Isometry3d& T, const Feature
     keyframes.pop_front();
   }
   Count("keyframes");
-  BuildTarget();
+  // The voxel map takes every keyframe; the search trees follow every map_rebuild_keyframes.
+  if (++keyframes_since_build >= std::max(1, p.map_rebuild_keyframes) || map.surfs.size() == 0) {
+    keyframes_since_build = 0;
+    BuildTarget();
+  }
   if (loops) loops->Add(T, cov_kf_cur, f.less_sharp, f.less_flat);
   T_kf_cur = Eigen::Isometry3d::Identity();
   cov_kf_cur = Matrix6d::Zero();

@@ -90,6 +90,9 @@ struct LidarParams {
   int map_every_scans = 1;
   double keyframe_dist_m = 1.0, keyframe_angle_deg = 10.0;
   int map_keyframes = 25;
+  // The map's KD-trees are rebuilt every this many keyframes (the voxel map takes each one):
+  // 2 halves the keyframe cost at the same drift on the simulator scenes (docs/results/lidar.md).
+  int map_rebuild_keyframes = 2;
   double map_edge_voxel_m = 0.2, map_surf_voxel_m = 0.4;
   double map_source_surf_voxel_m = 0.6;  // downsampling of the current surf points for mapping
   // Covariance.
