@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "p3/core/time.h"
 
 using namespace p3::core;
@@ -45,4 +48,15 @@ TEST(Time, SubNanosecondArithmetic) {
   EXPECT_NEAR(u - t, 1e-10, 1e-15);
   EXPECT_TRUE(t < u);
   EXPECT_NEAR((t + (-604800.0)).Tow(), t.Tow(), 1e-12);
+}
+
+TEST(Time, ThreadCpuMsCountsWorkNotSleep) {
+  const double t0 = ThreadCpuMs();
+  volatile double x = 0;
+  for (int i = 0; i < 20000000; ++i) x = x + 1e-9 * i;
+  const double t1 = ThreadCpuMs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const double t2 = ThreadCpuMs();
+  EXPECT_GT(t1 - t0, 1.0);   // 20M additions take well over 1 ms of CPU
+  EXPECT_LT(t2 - t1, 10.0);  // a 50 ms sleep uses (almost) none
 }

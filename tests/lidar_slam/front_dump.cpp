@@ -2,7 +2,6 @@
 // files and writes, per scan, the counters and every feature point with its time as exact hex
 // floats (%a), so two builds can be compared byte for byte; prints per-stage CPU-time medians.
 // Usage: lidar_front_dump OUT.txt [--every N] [--repeat K] SCANS...  (SCANS as ListScanFiles)
-#include <time.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -12,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "p3/core/time.h"
 #include "p3/lidar/io.h"
 #include "p3/lidar/odometry.h"
 #include "p3/lidar/preprocess.h"
@@ -19,12 +19,6 @@
 namespace {
 
 using namespace p3::lidar;
-
-double CpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 void DumpSet(FILE* f, const char* name, const PointVec& p, const std::vector<float>& t) {
   std::fprintf(f, "%s %zu %zu\n", name, p.size(), t.size());
@@ -82,17 +76,17 @@ int main(int argc, char** argv) {
   for (int rep = 0; rep < repeat; ++rep) {
     for (size_t i = 0; i < scans.size(); ++i) {
       ScanCounters c;
-      double t0 = CpuMs();
+      double t0 = p3::core::ThreadCpuMs();
       const RangeImage img = ProjectScan(scans[i], p, &c);
-      double t1 = CpuMs();
+      double t1 = p3::core::ThreadCpuMs();
       std::vector<int32_t> labels = SegmentGround(img, p, &c);
-      double t2 = CpuMs();
+      double t2 = p3::core::ThreadCpuMs();
       SegmentClusters(img, p, &labels, &c);
-      double t3 = CpuMs();
+      double t3 = p3::core::ThreadCpuMs();
       const FeatureSet raw = ExtractFeatures(img, labels, p, &c);
-      double t4 = CpuMs();
+      double t4 = p3::core::ThreadCpuMs();
       const FeatureSet fd = DeskewFeatures(raw, T, 0.1);
-      double t5 = CpuMs();
+      double t5 = p3::core::ThreadCpuMs();
       ms["project"].push_back(t1 - t0);
       ms["ground"].push_back(t2 - t1);
       ms["segment"].push_back(t3 - t2);

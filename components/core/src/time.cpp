@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 namespace p3::core {
 namespace {
@@ -150,6 +151,12 @@ std::string FormatGpsTime(const GpsTime& t, int decimals) {
   std::snprintf(buf, sizeof(buf), "%04d-%02d-%02dT%02d:%02d:%0*.*f", c.year, c.month, c.day, c.hour,
                 c.minute, decimals > 0 ? decimals + 3 : 2, decimals, c.second);
   return buf;
+}
+
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 }  // namespace p3::core

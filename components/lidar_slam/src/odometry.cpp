@@ -3,7 +3,6 @@
 #include "p3/lidar/odometry.h"
 
 #include <malloc.h>
-#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +10,7 @@
 #include <deque>
 #include <map>
 
+#include "p3/core/time.h"
 #include "p3/lidar/covariance.h"
 #include "p3/lidar/local_map.h"
 #include "p3/lidar/loop_closure.h"
@@ -20,15 +20,9 @@
 namespace p3::lidar {
 namespace {
 
-// Stage times are CPU time of the calling thread [ms]: on a shared machine they do not include
-// time spent waiting for a core.
+// Stage times are CPU time of the calling thread [ms] (core::ThreadCpuMs).
 struct CpuClock {
-  using time_point = double;
-  static double now() {
-    timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-  }
+  static double now() { return core::ThreadCpuMs(); }
 };
 
 double Ms(double start_ms) { return CpuClock::now() - start_ms; }

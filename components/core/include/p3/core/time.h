@@ -58,4 +58,8 @@ int DayOfYear(const GpsTime& t);
 // ISO-8601 like "2019-04-28T12:44:34.000" in GPST.
 std::string FormatGpsTime(const GpsTime& t, int decimals = 3);
 
+// CPU time of the calling thread [ms] (stage timing: on a shared machine it leaves out the time
+// spent waiting for a core).
+double ThreadCpuMs();
+
 }  // namespace p3::core
