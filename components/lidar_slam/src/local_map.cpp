@@ -1,6 +1,8 @@
 // Incremental voxel map (see local_map.h): the representative of a voxel is recomputed only when
-// a keyframe adds or drops returns in it. The returns live in one pool (per-voxel linked lists,
-// freed entries reused) and the voxels in an open-addressing hash: no allocation per voxel.
+// a keyframe adds or drops returns in it. The returns live in one pool of fixed-size chunks (a
+// list of chunks per voxel, freed chunks reused) and the voxels in an open-addressing hash: no
+// allocation per voxel. A voxel that only gained returns since its last refresh extends its
+// float sum (the same additions in the same order as a full re-sum).
 #include "p3/lidar/local_map.h"
 
 #include <algorithm>
@@ -20,12 +22,12 @@ size_t Home(uint64_t key, size_t mask) {
 VoxelMap::VoxelMap(double leaf_m) : inv_leaf_(static_cast<float>(1.0 / leaf_m)) {}
 
 void VoxelMap::Clear() {
-  std::fill(slot_voxel_.begin(), slot_voxel_.end(), kNil);
+  for (Slot& s : slots_) s.voxel = kNil;
   used_slots_ = 0;
   voxels_.clear();
   free_voxels_.clear();
-  entries_.clear();
-  free_entry_ = kNil;
+  chunks_.clear();
+  free_chunk_ = kNil;
   last_voxel_ = kNil;
   dirty_.clear();
   out_.clear();
@@ -34,27 +36,23 @@ void VoxelMap::Clear() {
 }
 
 void VoxelMap::Rehash(size_t slots) {
-  std::vector<uint64_t> keys(slots);
-  std::vector<uint32_t> vox(slots, kNil);
+  std::vector<Slot> fresh(slots, Slot{0, kNil});
   const size_t mask = slots - 1;
-  for (size_t s = 0; s < slot_voxel_.size(); ++s) {
-    if (slot_voxel_[s] == kNil) continue;
-    size_t i = Home(slot_key_[s], mask);
-    while (vox[i] != kNil) i = (i + 1) & mask;
-    keys[i] = slot_key_[s];
-    vox[i] = slot_voxel_[s];
+  for (const Slot& s : slots_) {
+    if (s.voxel == kNil) continue;
+    size_t i = Home(s.key, mask);
+    while (fresh[i].voxel != kNil) i = (i + 1) & mask;
+    fresh[i] = s;
   }
-  slot_key_.swap(keys);
-  slot_voxel_.swap(vox);
+  slots_.swap(fresh);
 }
 
 uint32_t VoxelMap::FindOrInsert(uint64_t key) {
-  if (2 * (used_slots_ + 1) > slot_voxel_.size())
-    Rehash(std::max<size_t>(1024, 2 * slot_voxel_.size()));
-  const size_t mask = slot_voxel_.size() - 1;
+  if (2 * (used_slots_ + 1) > slots_.size()) Rehash(std::max<size_t>(1024, 2 * slots_.size()));
+  const size_t mask = slots_.size() - 1;
   size_t i = Home(key, mask);
-  for (; slot_voxel_[i] != kNil; i = (i + 1) & mask)
-    if (slot_key_[i] == key) return slot_voxel_[i];
+  for (; slots_[i].voxel != kNil; i = (i + 1) & mask)
+    if (slots_[i].key == key) return slots_[i].voxel;
   uint32_t v;
   if (!free_voxels_.empty()) {
     v = free_voxels_.back();
@@ -63,28 +61,26 @@ uint32_t VoxelMap::FindOrInsert(uint64_t key) {
     v = static_cast<uint32_t>(voxels_.size());
     voxels_.emplace_back();
   }
-  voxels_[v] = {key, kNil, kNil, 0, -1, false};
-  slot_key_[i] = key;
-  slot_voxel_[i] = v;
+  voxels_[v] = {key, Eigen::Vector3f::Zero(), kNil, kNil, 0, 0, -1, 0, 0, false};
+  slots_[i] = {key, v};
   ++used_slots_;
   return v;
 }
 
 // Linear-probing deletion by backward shift (no tombstones).
 void VoxelMap::Erase(uint64_t key) {
-  const size_t mask = slot_voxel_.size() - 1;
+  const size_t mask = slots_.size() - 1;
   size_t i = Home(key, mask);
-  while (slot_key_[i] != key || slot_voxel_[i] == kNil) i = (i + 1) & mask;
-  for (size_t j = (i + 1) & mask; slot_voxel_[j] != kNil; j = (j + 1) & mask) {
-    const size_t h = Home(slot_key_[j], mask);
+  while (slots_[i].key != key || slots_[i].voxel == kNil) i = (i + 1) & mask;
+  for (size_t j = (i + 1) & mask; slots_[j].voxel != kNil; j = (j + 1) & mask) {
+    const size_t h = Home(slots_[j].key, mask);
     // Entry j may move to the hole at i unless its home lies cyclically in (i, j].
     const bool home_between = i <= j ? (i < h && h <= j) : (i < h || h <= j);
     if (home_between) continue;
-    slot_key_[i] = slot_key_[j];
-    slot_voxel_[i] = slot_voxel_[j];
+    slots_[i] = slots_[j];
     i = j;
   }
-  slot_voxel_[i] = kNil;
+  slots_[i].voxel = kNil;
   --used_slots_;
 }
 
@@ -100,28 +96,46 @@ uint32_t VoxelMap::Touch(const Eigen::Vector3f& p) {
   return v;
 }
 
+uint32_t VoxelMap::NewChunk() {
+  uint32_t c = free_chunk_;
+  if (c != kNil) {
+    free_chunk_ = chunks_[c].next;
+  } else {
+    c = static_cast<uint32_t>(chunks_.size());
+    chunks_.emplace_back();
+  }
+  chunks_[c].next = kNil;
+  return c;
+}
+
+void VoxelMap::FreeChunk(uint32_t c) {
+  chunks_[c].next = free_chunk_;
+  free_chunk_ = c;
+}
+
 void VoxelMap::Add(uint32_t id, const std::vector<Eigen::Vector3f>& pts) {
-  if (slot_voxel_.empty()) {
+  if (slots_.empty()) {
     size_t n = 1024;
     while (n < 8 * pts.size()) n *= 2;
     Rehash(n);
   }
   for (const Eigen::Vector3f& p : pts) {
     const uint32_t v = Touch(p);
-    uint32_t e = free_entry_;
-    if (e != kNil) {
-      free_entry_ = entries_[e].next;
-      entries_[e] = {p, id, kNil};
-    } else {
-      e = static_cast<uint32_t>(entries_.size());
-      entries_.push_back({p, id, kNil});
+    if (voxels_[v].tail == kNil || voxels_[v].tail_n == kChunk) {
+      const uint32_t c = NewChunk();
+      Voxel& x = voxels_[v];
+      if (x.tail == kNil)
+        x.head = c, x.head_off = 0;
+      else
+        chunks_[x.tail].next = c;
+      x.tail = c;
+      x.tail_n = 0;
     }
     Voxel& x = voxels_[v];
-    if (x.tail == kNil)
-      x.head = e;
-    else
-      entries_[x.tail].next = e;
-    x.tail = e;
+    Chunk& ch = chunks_[x.tail];
+    ch.p[x.tail_n] = p;
+    ch.id[x.tail_n] = id;
+    ++x.tail_n;
     ++x.count;
   }
 }
@@ -131,53 +145,100 @@ void VoxelMap::DropBefore(uint32_t first_live, const std::vector<Eigen::Vector3f
   for (const Eigen::Vector3f& p : pts) Touch(p);
 }
 
+// Frees the returns of dropped keyframes (the oldest, at the front); true if any.
+bool VoxelMap::DropFront(Voxel* v) {
+  bool dropped = false;
+  while (v->head != kNil) {
+    const Chunk& c = chunks_[v->head];
+    const uint32_t end = v->head == v->tail ? v->tail_n : kChunk;
+    uint32_t i = v->head_off;
+    while (i < end && c.id[i] < first_live_) ++i;
+    if (i == v->head_off) break;
+    dropped = true;
+    v->count -= i - v->head_off;
+    if (i < end) {
+      v->head_off = static_cast<uint8_t>(i);
+      break;
+    }
+    const uint32_t next = v->head == v->tail ? kNil : c.next;
+    FreeChunk(v->head);
+    v->head = next;
+    v->head_off = 0;
+    if (next == kNil) v->tail = kNil, v->tail_n = 0;
+  }
+  return dropped;
+}
+
+void VoxelMap::RemoveVoxel(uint32_t vi) {
+  Voxel& v = voxels_[vi];
+  if (v.out >= 0) {  // swap-remove the representative
+    const int32_t i = v.out;
+    out_[i] = out_.back();
+    out_voxel_[i] = out_voxel_.back();
+    out_.pop_back();
+    out_voxel_.pop_back();
+    if (i < static_cast<int32_t>(out_.size())) voxels_[out_voxel_[i]].out = i;
+  }
+  Erase(v.key);
+  free_voxels_.push_back(vi);
+  if (last_voxel_ == vi) last_voxel_ = kNil;
+}
+
 // Same arithmetic as VoxelDownsampleIndices: float centroid summed in input order, first
 // nearest return on ties.
 void VoxelMap::Refresh(uint32_t vi) {
   Voxel& v = voxels_[vi];
   v.dirty = false;
-  while (v.head != kNil && entries_[v.head].id < first_live_) {  // oldest keyframes first
-    const uint32_t e = v.head;
-    v.head = entries_[e].next;
-    entries_[e].next = free_entry_;
-    free_entry_ = e;
-    --v.count;
-  }
-  if (v.head == kNil) {
-    if (v.out >= 0) {  // swap-remove the representative
-      const int32_t i = v.out;
-      out_[i] = out_.back();
-      out_voxel_[i] = out_voxel_.back();
-      out_.pop_back();
-      out_voxel_.pop_back();
-      if (i < static_cast<int32_t>(out_.size())) voxels_[out_voxel_[i]].out = i;
+  if (DropFront(&v)) v.sum = Eigen::Vector3f::Zero(), v.summed = 0;
+  if (v.count == 0) return RemoveVoxel(vi);
+  uint32_t skip = v.summed;  // extend the sum by the returns not in it yet
+  for (uint32_t c = v.head, off = v.head_off;; c = chunks_[c].next, off = 0) {
+    const uint32_t end = c == v.tail ? v.tail_n : kChunk;
+    if (skip >= end - off) {
+      skip -= end - off;
+    } else {
+      const Chunk& ch = chunks_[c];
+      for (uint32_t i = off + skip; i < end; ++i) v.sum += ch.p[i];
+      skip = 0;
     }
-    Erase(v.key);
-    free_voxels_.push_back(vi);
-    if (last_voxel_ == vi) last_voxel_ = kNil;
-    return;
+    if (c == v.tail) break;
   }
-  Eigen::Vector3f c = Eigen::Vector3f::Zero();
-  for (uint32_t e = v.head; e != kNil; e = entries_[e].next) c += entries_[e].p;
-  c /= static_cast<float>(v.count);
-  float best = std::numeric_limits<float>::max();
-  uint32_t bi = v.head;
-  for (uint32_t e = v.head; e != kNil; e = entries_[e].next) {
-    const float d2 = (entries_[e].p - c).squaredNorm();
-    if (d2 < best) best = d2, bi = e;
+  v.summed = v.count;
+  const Eigen::Vector3f* best_p = &chunks_[v.head].p[v.head_off];
+  if (v.count > 1) {
+    Eigen::Vector3f ctr = v.sum;
+    ctr /= static_cast<float>(v.count);
+    float best = std::numeric_limits<float>::max();
+    for (uint32_t c = v.head, off = v.head_off;; c = chunks_[c].next, off = 0) {
+      const Chunk& ch = chunks_[c];
+      const uint32_t end = c == v.tail ? v.tail_n : kChunk;
+      for (uint32_t i = off; i < end; ++i) {
+        const float d2 = (ch.p[i] - ctr).squaredNorm();
+        if (d2 < best) best = d2, best_p = &ch.p[i];
+      }
+      if (c == v.tail) break;
+    }
   }
   if (v.out < 0) {
     v.out = static_cast<int32_t>(out_.size());
-    out_.push_back(entries_[bi].p);
+    out_.push_back(*best_p);
     out_voxel_.push_back(vi);
   } else {
-    out_[v.out] = entries_[bi].p;
+    out_[v.out] = *best_p;
   }
 }
 
 const std::vector<Eigen::Vector3f>& VoxelMap::Points() {
-  for (uint32_t v : dirty_)
+  const size_t n = dirty_.size();
+  for (size_t k = 0; k < n; ++k) {
+    if (k + 8 < n) __builtin_prefetch(&voxels_[dirty_[k + 8]]);
+    if (k + 4 < n) {
+      const uint32_t h = voxels_[dirty_[k + 4]].head;
+      if (h != kNil) __builtin_prefetch(&chunks_[h]);
+    }
+    const uint32_t v = dirty_[k];
     if (voxels_[v].dirty) Refresh(v);
+  }
   dirty_.clear();
   return out_;
 }

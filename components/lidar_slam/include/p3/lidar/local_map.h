@@ -23,34 +23,47 @@ class VoxelMap {
 
  private:
   static constexpr uint32_t kNil = 0xFFFFFFFFu;
-  struct Entry {  // one return, in its voxel's list (keyframe order, then input order)
-    Eigen::Vector3f p;
-    uint32_t id;
-    uint32_t next;
+  static constexpr uint32_t kChunk = 8;  // returns per chunk
+  // A voxel's returns (keyframe order, then input order) are a list of chunks of kChunk
+  // contiguous returns: its walks read contiguous memory.
+  struct Chunk {
+    Eigen::Vector3f p[kChunk];
+    uint32_t id[kChunk];
+    uint32_t next;  // next chunk of the voxel, or next free chunk
   };
   struct Voxel {
     uint64_t key;
-    uint32_t head, tail;  // entries, kNil = none
-    uint32_t count;
-    int32_t out;  // index in out_, -1 = none
+    Eigen::Vector3f sum;  // float sum of the first `summed` live returns, in order
+    uint32_t head, tail;  // chunks, kNil = none
+    uint32_t count;       // live returns
+    uint32_t summed;
+    int32_t out;               // index in out_, -1 = none
+    uint8_t head_off, tail_n;  // first return in head, returns in tail
     bool dirty;
+  };
+  struct Slot {
+    uint64_t key;
+    uint32_t voxel;  // kNil = empty slot
   };
   uint32_t Touch(const Eigen::Vector3f& p);
   uint32_t FindOrInsert(uint64_t key);
   void Erase(uint64_t key);
   void Rehash(size_t slots);
+  uint32_t NewChunk();
+  void FreeChunk(uint32_t c);
+  bool DropFront(Voxel* v);
+  void RemoveVoxel(uint32_t vi);
   void Refresh(uint32_t v);
 
   float inv_leaf_;
   uint32_t first_live_ = 0;
   // Open-addressing hash (linear probing): voxel key -> index in voxels_.
-  std::vector<uint64_t> slot_key_;
-  std::vector<uint32_t> slot_voxel_;  // kNil = empty slot
+  std::vector<Slot> slots_;
   size_t used_slots_ = 0;
   std::vector<Voxel> voxels_;
   std::vector<uint32_t> free_voxels_;
-  std::vector<Entry> entries_;
-  uint32_t free_entry_ = kNil;  // list of freed entries (through Entry::next)
+  std::vector<Chunk> chunks_;
+  uint32_t free_chunk_ = kNil;  // list of freed chunks (through Chunk::next)
   uint64_t last_key_ = 0;       // Touch shortcut: consecutive returns often share a voxel
   uint32_t last_voxel_ = kNil;
   std::vector<uint32_t> dirty_;  // voxels, in the order they became dirty
