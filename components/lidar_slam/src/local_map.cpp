@@ -29,6 +29,7 @@ void VoxelMap::Clear() {
   chunks_.clear();
   free_chunk_ = kNil;
   last_voxel_ = kNil;
+  kf_voxels_.clear();
   dirty_.clear();
   out_.clear();
   out_voxel_.clear();
@@ -84,15 +85,18 @@ void VoxelMap::Erase(uint64_t key) {
   --used_slots_;
 }
 
-uint32_t VoxelMap::Touch(const Eigen::Vector3f& p) {
-  const uint64_t key = VoxelKey(p, inv_leaf_);
-  const uint32_t v = (last_voxel_ != kNil && key == last_key_) ? last_voxel_ : FindOrInsert(key);
-  last_key_ = key;
-  last_voxel_ = v;
+void VoxelMap::MarkDirty(uint32_t v) {
   if (!voxels_[v].dirty) {
     voxels_[v].dirty = true;
     dirty_.push_back(v);
   }
+}
+
+uint32_t VoxelMap::Touch(uint64_t key) {
+  const uint32_t v = (last_voxel_ != kNil && key == last_key_) ? last_voxel_ : FindOrInsert(key);
+  last_key_ = key;
+  last_voxel_ = v;
+  MarkDirty(v);
   return v;
 }
 
@@ -119,8 +123,18 @@ void VoxelMap::Add(uint32_t id, const std::vector<Eigen::Vector3f>& pts) {
     while (n < 8 * pts.size()) n *= 2;
     Rehash(n);
   }
-  for (const Eigen::Vector3f& p : pts) {
-    const uint32_t v = Touch(p);
+  keys_.resize(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) keys_[i] = VoxelKey(pts[i], inv_leaf_);
+  // Grow before the loop so that the prefetched slots stay where they are.
+  while (2 * (used_slots_ + pts.size() + 1) > slots_.size()) Rehash(2 * slots_.size());
+  const bool record = id >= first_live_;
+  if (record) kf_voxels_.push_back({id, pts.size(), {}});
+  const size_t mask = slots_.size() - 1;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (i + 16 < pts.size()) __builtin_prefetch(&slots_[Home(keys_[i + 16], mask)]);
+    const uint32_t v = Touch(keys_[i]);
+    if (record && (kf_voxels_.back().voxels.empty() || kf_voxels_.back().voxels.back() != v))
+      kf_voxels_.back().voxels.push_back(v);
     if (voxels_[v].tail == kNil || voxels_[v].tail_n == kChunk) {
       const uint32_t c = NewChunk();
       Voxel& x = voxels_[v];
@@ -133,16 +147,26 @@ void VoxelMap::Add(uint32_t id, const std::vector<Eigen::Vector3f>& pts) {
     }
     Voxel& x = voxels_[v];
     Chunk& ch = chunks_[x.tail];
-    ch.p[x.tail_n] = p;
+    ch.p[x.tail_n] = pts[i];
     ch.id[x.tail_n] = id;
     ++x.tail_n;
     ++x.count;
   }
 }
 
+// Marks the voxels of the dropped keyframes dirty in the order their returns come (as touching
+// pts would), from the voxels recorded by Add; pts are hashed only if they are not those returns.
 void VoxelMap::DropBefore(uint32_t first_live, const std::vector<Eigen::Vector3f>& pts) {
   first_live_ = std::max(first_live_, first_live);
-  for (const Eigen::Vector3f& p : pts) Touch(p);
+  size_t n = 0, k = 0;
+  while (k < kf_voxels_.size() && kf_voxels_[k].id < first_live_) n += kf_voxels_[k++].n_pts;
+  if (n == pts.size()) {
+    for (size_t j = 0; j < k; ++j)
+      for (uint32_t v : kf_voxels_[j].voxels) MarkDirty(v);
+  } else {
+    for (const Eigen::Vector3f& p : pts) Touch(VoxelKey(p, inv_leaf_));
+  }
+  kf_voxels_.erase(kf_voxels_.begin(), kf_voxels_.begin() + k);
 }
 
 // Frees the returns of dropped keyframes (the oldest, at the front); true if any.

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <deque>
 #include <vector>
 
 namespace p3::lidar {
@@ -45,7 +46,13 @@ class VoxelMap {
     uint64_t key;
     uint32_t voxel;  // kNil = empty slot
   };
-  uint32_t Touch(const Eigen::Vector3f& p);
+  struct KeyframeVoxels {  // voxels a keyframe's returns went to, in order (runs merged)
+    uint32_t id;
+    size_t n_pts;
+    std::vector<uint32_t> voxels;
+  };
+  uint32_t Touch(uint64_t key);
+  void MarkDirty(uint32_t v);
   uint32_t FindOrInsert(uint64_t key);
   void Erase(uint64_t key);
   void Rehash(size_t slots);
@@ -66,7 +73,9 @@ class VoxelMap {
   uint32_t free_chunk_ = kNil;  // list of freed chunks (through Chunk::next)
   uint64_t last_key_ = 0;       // Touch shortcut: consecutive returns often share a voxel
   uint32_t last_voxel_ = kNil;
-  std::vector<uint32_t> dirty_;  // voxels, in the order they became dirty
+  std::deque<KeyframeVoxels> kf_voxels_;  // live keyframes: DropBefore needs no hashing
+  std::vector<uint64_t> keys_;            // Add scratch
+  std::vector<uint32_t> dirty_;           // voxels, in the order they became dirty
   std::vector<Eigen::Vector3f> out_;
   std::vector<uint32_t> out_voxel_;  // voxel of each out_ entry
 };
