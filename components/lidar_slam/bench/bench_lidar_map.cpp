@@ -74,7 +74,7 @@ PointVec Transformed(const PointVec& v, const Eigen::Isometry3d& T) {
   return out;
 }
 
-// LidarOdometry's keyframe update: push (transform + add), drop the oldest, refresh, trees.
+// LidarOdometry's keyframe update: transform, add, drop the oldest, refresh, trees.
 void BM_KeyframeUpdate(benchmark::State& state) {
   const std::vector<Frame>& frames = Frames();
   if (frames.empty()) {
@@ -82,7 +82,7 @@ void BM_KeyframeUpdate(benchmark::State& state) {
     return;
   }
   const LidarParams p;
-  std::vector<double> push, drop, points, build, total;
+  std::vector<double> xform, add, drop, points, build, total;
   for (auto _ : state) {
     VoxelMap ev(p.map_edge_voxel_m), sv(p.map_surf_voxel_m);
     KdTree3f te, ts;
@@ -97,6 +97,7 @@ void BM_KeyframeUpdate(benchmark::State& state) {
       const double t0 = CpuMs();
       kfs.push_back(
           {Transformed(f.edges, f.T_map_lidar), Transformed(f.surfs, f.T_map_lidar), next++});
+      const double ta = CpuMs();
       ev.Add(kfs.back().id, kfs.back().e);
       sv.Add(kfs.back().id, kfs.back().s);
       const double t1 = CpuMs();
@@ -112,14 +113,16 @@ void BM_KeyframeUpdate(benchmark::State& state) {
       ts.Build(ms);
       const double t4 = CpuMs();
       benchmark::DoNotOptimize(te.size() + ts.size());
-      push.push_back(t1 - t0);
+      xform.push_back(ta - t0);
+      add.push_back(t1 - ta);
       drop.push_back(t2 - t1);
       points.push_back(t3 - t2);
       build.push_back(t4 - t3);
       total.push_back(t4 - t0);
     }
   }
-  state.counters["push_ms_median"] = Median(push);
+  state.counters["transform_ms_median"] = Median(xform);
+  state.counters["add_ms_median"] = Median(add);
   state.counters["drop_ms_median"] = Median(drop);
   state.counters["points_ms_median"] = Median(points);
   state.counters["build_ms_median"] = Median(build);
