@@ -117,41 +117,60 @@ void VoxelMap::FreeChunk(uint32_t c) {
   free_chunk_ = c;
 }
 
+// Two passes, each prefetching ahead: keys -> voxels (hash), then the appends (voxels, chunks).
 void VoxelMap::Add(uint32_t id, const std::vector<Eigen::Vector3f>& pts) {
   if (slots_.empty()) {
     size_t n = 1024;
     while (n < 8 * pts.size()) n *= 2;
     Rehash(n);
   }
-  keys_.resize(pts.size());
-  for (size_t i = 0; i < pts.size(); ++i) keys_[i] = VoxelKey(pts[i], inv_leaf_);
+  const size_t n = pts.size();
+  keys_.resize(n);
+  vox_.resize(n);
+  for (size_t i = 0; i < n; ++i) keys_[i] = VoxelKey(pts[i], inv_leaf_);
   // Grow before the loop so that the prefetched slots stay where they are.
-  while (2 * (used_slots_ + pts.size() + 1) > slots_.size()) Rehash(2 * slots_.size());
-  const bool record = id >= first_live_;
-  if (record) kf_voxels_.push_back({id, pts.size(), {}});
+  while (2 * (used_slots_ + n + 1) > slots_.size()) Rehash(2 * slots_.size());
   const size_t mask = slots_.size() - 1;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    if (i + 16 < pts.size()) __builtin_prefetch(&slots_[Home(keys_[i + 16], mask)]);
-    const uint32_t v = Touch(keys_[i]);
+  for (size_t i = 0; i < n; ++i) {
+    if (i + 16 < n) __builtin_prefetch(&slots_[Home(keys_[i + 16], mask)]);
+    const uint64_t key = keys_[i];
+    if (last_voxel_ == kNil || key != last_key_) last_voxel_ = FindOrInsert(key);
+    last_key_ = key;
+    vox_[i] = last_voxel_;
+  }
+  const bool record = id >= first_live_;
+  if (record) kf_voxels_.push_back({id, n, {}});
+  for (size_t i = 0; i < n; ++i) {
+    if (i + 16 < n) __builtin_prefetch(&voxels_[vox_[i + 16]]);
+    if (i + 8 < n) {
+      const uint32_t t = voxels_[vox_[i + 8]].tail;
+      if (t != kNil) __builtin_prefetch(&chunks_[t]);
+    }
+    const uint32_t v = vox_[i];
+    MarkDirty(v);
     if (record && (kf_voxels_.back().voxels.empty() || kf_voxels_.back().voxels.back() != v))
       kf_voxels_.back().voxels.push_back(v);
-    if (voxels_[v].tail == kNil || voxels_[v].tail_n == kChunk) {
-      const uint32_t c = NewChunk();
-      Voxel& x = voxels_[v];
-      if (x.tail == kNil)
-        x.head = c, x.head_off = 0;
-      else
-        chunks_[x.tail].next = c;
-      x.tail = c;
-      x.tail_n = 0;
-    }
-    Voxel& x = voxels_[v];
-    Chunk& ch = chunks_[x.tail];
-    ch.p[x.tail_n] = pts[i];
-    ch.id[x.tail_n] = id;
-    ++x.tail_n;
-    ++x.count;
+    Append(v, id, pts[i]);
   }
+}
+
+void VoxelMap::Append(uint32_t v, uint32_t id, const Eigen::Vector3f& p) {
+  if (voxels_[v].tail == kNil || voxels_[v].tail_n == kChunk) {
+    const uint32_t c = NewChunk();
+    Voxel& x = voxels_[v];
+    if (x.tail == kNil)
+      x.head = c, x.head_off = 0;
+    else
+      chunks_[x.tail].next = c;
+    x.tail = c;
+    x.tail_n = 0;
+  }
+  Voxel& x = voxels_[v];
+  Chunk& ch = chunks_[x.tail];
+  ch.p[x.tail_n] = p;
+  ch.id[x.tail_n] = id;
+  ++x.tail_n;
+  ++x.count;
 }
 
 // Marks the voxels of the dropped keyframes dirty in the order their returns come (as touching

@@ -56,6 +56,7 @@ class VoxelMap {
   uint32_t FindOrInsert(uint64_t key);
   void Erase(uint64_t key);
   void Rehash(size_t slots);
+  void Append(uint32_t v, uint32_t id, const Eigen::Vector3f& p);
   uint32_t NewChunk();
   void FreeChunk(uint32_t c);
   bool DropFront(Voxel* v);
@@ -75,6 +76,7 @@ class VoxelMap {
   uint32_t last_voxel_ = kNil;
   std::deque<KeyframeVoxels> kf_voxels_;  // live keyframes: DropBefore needs no hashing
   std::vector<uint64_t> keys_;            // Add scratch
+  std::vector<uint32_t> vox_;             // Add scratch
   std::vector<uint32_t> dirty_;           // voxels, in the order they became dirty
   std::vector<Eigen::Vector3f> out_;
   std::vector<uint32_t> out_voxel_;  // voxel of each out_ entry
