@@ -308,6 +308,34 @@ TEST(VoxelMap, SameAsFormerMapOnSlidingWindows) {
   ExpectSameVoxelMap(0.05, 4, 30, false);  // sparse: one return per voxel, many erasures
 }
 
+// Dense voxels (many chunks each, drops ending mid-chunk), several keyframes dropped at once
+// (concatenated returns) and drops given other returns than Add got (the hashing fallback).
+TEST(VoxelMap, SameAsFormerMapOnDenseVoxelsAndBatchedDrops) {
+  std::mt19937 g(6);
+  VoxelMap a(0.4);
+  RefVoxelMap b(0.4);
+  std::vector<Cloud> kf;
+  uint32_t first_live = 0;
+  for (int f = 0; f < 60; ++f) {
+    kf.push_back(Uniform(g, f % 9 == 4 ? 3 : 200 + 97 * (f % 4), 0.6f + 0.1f * (f % 3)));
+    a.Add(f, kf.back());
+    b.Add(f, kf.back());
+    const uint32_t drop = std::min<uint32_t>(f % 5 == 0 ? 2 : (f > 6 ? 1 : 0), f - first_live);
+    Cloud pts;
+    for (uint32_t k = first_live; k < first_live + drop; ++k)
+      pts.insert(pts.end(), kf[k].begin(), kf[k].end());
+    if (f % 7 == 3) pts.resize(pts.size() / 2);  // not the dropped returns
+    first_live += drop;
+    a.DropBefore(first_live, pts);
+    b.DropBefore(first_live, pts);
+    if (f % 4 == 1) continue;
+    const Cloud& pa = a.Points();
+    const Cloud& pb = b.Points();
+    ASSERT_EQ(pa.size(), pb.size()) << "frame " << f;
+    for (size_t i = 0; i < pa.size(); ++i) ASSERT_EQ(pa[i], pb[i]) << "frame " << f << " " << i;
+  }
+}
+
 TEST(VoxelMap, EqualsVoxelDownsampleOfLiveKeyframes) {
   std::mt19937 g(5);
   VoxelMap m(0.5);
