@@ -27,7 +27,7 @@ void VoxelMap::Clear() {
   voxels_.clear();
   free_voxels_.clear();
   chunks_.clear();
-  free_chunk_ = kNil;
+  free_chunks_.clear();
   last_voxel_ = kNil;
   kf_voxels_.clear();
   dirty_.clear();
@@ -101,20 +101,16 @@ uint32_t VoxelMap::Touch(uint64_t key) {
 }
 
 uint32_t VoxelMap::NewChunk() {
-  uint32_t c = free_chunk_;
-  if (c != kNil) {
-    free_chunk_ = chunks_[c].next;
+  uint32_t c;
+  if (!free_chunks_.empty()) {
+    c = free_chunks_.back();
+    free_chunks_.pop_back();
   } else {
     c = static_cast<uint32_t>(chunks_.size());
     chunks_.emplace_back();
   }
   chunks_[c].next = kNil;
   return c;
-}
-
-void VoxelMap::FreeChunk(uint32_t c) {
-  chunks_[c].next = free_chunk_;
-  free_chunk_ = c;
 }
 
 // Two passes, each prefetching ahead: keys -> voxels (hash), then the appends (voxels, chunks).
@@ -128,11 +124,8 @@ void VoxelMap::Add(uint32_t id, const std::vector<Eigen::Vector3f>& pts) {
   keys_.resize(n);
   vox_.resize(n);
   for (size_t i = 0; i < n; ++i) keys_[i] = VoxelKey(pts[i], inv_leaf_);
-  // Grow before the loop so that the prefetched slots stay where they are.
-  while (2 * (used_slots_ + n + 1) > slots_.size()) Rehash(2 * slots_.size());
-  const size_t mask = slots_.size() - 1;
   for (size_t i = 0; i < n; ++i) {
-    if (i + 16 < n) __builtin_prefetch(&slots_[Home(keys_[i + 16], mask)]);
+    if (i + 16 < n) __builtin_prefetch(&slots_[Home(keys_[i + 16], slots_.size() - 1)]);
     const uint64_t key = keys_[i];
     if (last_voxel_ == kNil || key != last_key_) last_voxel_ = FindOrInsert(key);
     last_key_ = key;
@@ -204,7 +197,7 @@ bool VoxelMap::DropFront(Voxel* v) {
       break;
     }
     const uint32_t next = v->head == v->tail ? kNil : c.next;
-    FreeChunk(v->head);
+    free_chunks_.push_back(v->head);
     v->head = next;
     v->head_off = 0;
     if (next == kNil) v->tail = kNil, v->tail_n = 0;

@@ -30,7 +30,7 @@ class VoxelMap {
   struct Chunk {
     Eigen::Vector3f p[kChunk];
     uint32_t id[kChunk];
-    uint32_t next;  // next chunk of the voxel, or next free chunk
+    uint32_t next;  // next chunk of the voxel
   };
   struct Voxel {
     uint64_t key;
@@ -58,7 +58,6 @@ class VoxelMap {
   void Rehash(size_t slots);
   void Append(uint32_t v, uint32_t id, const Eigen::Vector3f& p);
   uint32_t NewChunk();
-  void FreeChunk(uint32_t c);
   bool DropFront(Voxel* v);
   void RemoveVoxel(uint32_t vi);
   void Refresh(uint32_t v);
@@ -71,8 +70,8 @@ class VoxelMap {
   std::vector<Voxel> voxels_;
   std::vector<uint32_t> free_voxels_;
   std::vector<Chunk> chunks_;
-  uint32_t free_chunk_ = kNil;  // list of freed chunks (through Chunk::next)
-  uint64_t last_key_ = 0;       // Touch shortcut: consecutive returns often share a voxel
+  std::vector<uint32_t> free_chunks_;
+  uint64_t last_key_ = 0;  // Touch shortcut: consecutive returns often share a voxel
   uint32_t last_voxel_ = kNil;
   std::deque<KeyframeVoxels> kf_voxels_;  // live keyframes: DropBefore needs no hashing
   std::vector<uint64_t> keys_;            // Add scratch
