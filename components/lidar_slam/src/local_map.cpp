@@ -13,8 +13,10 @@
 namespace p3::lidar {
 namespace {
 
+// Fibonacci hashing: the top bits of the product depend on every bit of the key (the low ones
+// do not see x, bits 42-62: whole rows of voxels along x would share a home slot).
 size_t Home(uint64_t key, size_t mask) {
-  return static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+  return static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> (64 - __builtin_ctzll(mask + 1)));
 }
 
 }  // namespace
