@@ -230,21 +230,23 @@ void VoxelMap::Refresh(uint32_t vi) {
   if (DropFront(&v)) v.sum = Eigen::Vector3f::Zero(), v.summed = 0;
   if (v.count == 0) return RemoveVoxel(vi);
   uint32_t skip = v.summed;  // extend the sum by the returns not in it yet
+  Eigen::Vector3f sum = v.sum;
   for (uint32_t c = v.head, off = v.head_off;; c = chunks_[c].next, off = 0) {
     const uint32_t end = c == v.tail ? v.tail_n : kChunk;
     if (skip >= end - off) {
       skip -= end - off;
     } else {
       const Chunk& ch = chunks_[c];
-      for (uint32_t i = off + skip; i < end; ++i) v.sum += ch.p[i];
+      for (uint32_t i = off + skip; i < end; ++i) sum += ch.p[i];
       skip = 0;
     }
     if (c == v.tail) break;
   }
+  v.sum = sum;
   v.summed = v.count;
   const Eigen::Vector3f* best_p = &chunks_[v.head].p[v.head_off];
   if (v.count > 1) {
-    Eigen::Vector3f ctr = v.sum;
+    Eigen::Vector3f ctr = sum;
     ctr /= static_cast<float>(v.count);
     float best = std::numeric_limits<float>::max();
     for (uint32_t c = v.head, off = v.head_off;; c = chunks_[c].next, off = 0) {
