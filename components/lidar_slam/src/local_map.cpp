@@ -274,7 +274,9 @@ const std::vector<Eigen::Vector3f>& VoxelMap::Points() {
     if (k + 8 < n) __builtin_prefetch(&voxels_[dirty_[k + 8]]);
     if (k + 4 < n) {
       const uint32_t h = voxels_[dirty_[k + 4]].head;
-      if (h != kNil) __builtin_prefetch(&chunks_[h]);
+      if (h != kNil)  // every line of the head chunk
+        for (size_t b = 0; b < sizeof(Chunk); b += 64)
+          __builtin_prefetch(reinterpret_cast<const char*>(&chunks_[h]) + b);
     }
     const uint32_t v = dirty_[k];
     if (voxels_[v].dirty) Refresh(v);
