@@ -3,13 +3,13 @@
 // and odometry poses of the first 150 sweeps of $P3_LIDAR_BENCH_SIM_DIR (p3_sim output).
 // Medians per keyframe / per scan are reported as counters. Single-threaded.
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
 
+#include "p3/core/time.h"
 #include "p3/lidar/io.h"
 #include "p3/lidar/kdtree.h"
 #include "p3/lidar/local_map.h"
@@ -19,12 +19,6 @@
 namespace {
 
 using namespace p3::lidar;
-
-double CpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -94,24 +88,24 @@ void BM_KeyframeUpdate(benchmark::State& state) {
     uint32_t next = 0;
     for (const Frame& f : frames) {
       if (!f.keyframe && next > 0) continue;
-      const double t0 = CpuMs();
+      const double t0 = p3::core::ThreadCpuMs();
       kfs.push_back(
           {Transformed(f.edges, f.T_map_lidar), Transformed(f.surfs, f.T_map_lidar), next++});
-      const double ta = CpuMs();
+      const double ta = p3::core::ThreadCpuMs();
       ev.Add(kfs.back().id, kfs.back().e);
       sv.Add(kfs.back().id, kfs.back().s);
-      const double t1 = CpuMs();
+      const double t1 = p3::core::ThreadCpuMs();
       while (static_cast<int>(kfs.size()) > p.map_keyframes) {
         ev.DropBefore(kfs.front().id + 1, kfs.front().e);
         sv.DropBefore(kfs.front().id + 1, kfs.front().s);
         kfs.pop_front();
       }
-      const double t2 = CpuMs();
+      const double t2 = p3::core::ThreadCpuMs();
       const PointVec me = ev.Points(), ms = sv.Points();
-      const double t3 = CpuMs();
+      const double t3 = p3::core::ThreadCpuMs();
       te.Build(me);
       ts.Build(ms);
-      const double t4 = CpuMs();
+      const double t4 = p3::core::ThreadCpuMs();
       benchmark::DoNotOptimize(te.size() + ts.size());
       xform.push_back(ta - t0);
       add.push_back(t1 - ta);
@@ -141,10 +135,10 @@ void BM_ScanTreeBuild(benchmark::State& state) {
   size_t k = 0;
   for (auto _ : state) {
     const Frame& f = frames[k++ % frames.size()];
-    const double t0 = CpuMs();
+    const double t0 = p3::core::ThreadCpuMs();
     te.Build(f.edges);
     ts.Build(f.surfs);
-    ms.push_back(CpuMs() - t0);
+    ms.push_back(p3::core::ThreadCpuMs() - t0);
     benchmark::DoNotOptimize(te.size() + ts.size());
   }
   state.counters["scan_build_ms_median"] = Median(ms);
