@@ -60,14 +60,6 @@ const std::vector<Frame>& Frames() {
   return frames;
 }
 
-PointVec Transformed(const PointVec& v, const Eigen::Isometry3d& T) {
-  const Eigen::Matrix3f R = T.linear().cast<float>();
-  const Eigen::Vector3f t = T.translation().cast<float>();
-  PointVec out(v.size());
-  for (size_t i = 0; i < v.size(); ++i) out[i] = R * v[i] + t;
-  return out;
-}
-
 // LidarOdometry's keyframe update: transform, add, drop the oldest, refresh, trees.
 void BM_KeyframeUpdate(benchmark::State& state) {
   const std::vector<Frame>& frames = Frames();
@@ -89,8 +81,8 @@ void BM_KeyframeUpdate(benchmark::State& state) {
     for (const Frame& f : frames) {
       if (!f.keyframe && next > 0) continue;
       const double t0 = p3::core::ThreadCpuMs();
-      kfs.push_back(
-          {Transformed(f.edges, f.T_map_lidar), Transformed(f.surfs, f.T_map_lidar), next++});
+      kfs.push_back({TransformedPoints(f.edges, f.T_map_lidar),
+                     TransformedPoints(f.surfs, f.T_map_lidar), next++});
       const double ta = p3::core::ThreadCpuMs();
       ev.Add(kfs.back().id, kfs.back().e);
       sv.Add(kfs.back().id, kfs.back().s);

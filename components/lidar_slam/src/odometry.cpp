@@ -33,14 +33,6 @@ struct Keyframe {
   uint32_t id = 0;
 };
 
-PointVec Transformed(const PointVec& pts, const Eigen::Isometry3d& T) {
-  const Eigen::Matrix3f R = T.linear().cast<float>();
-  const Eigen::Vector3f t = T.translation().cast<float>();
-  PointVec out(pts.size());
-  for (size_t i = 0; i < pts.size(); ++i) out[i] = R * pts[i] + t;
-  return out;
-}
-
 double AngleOf(const Eigen::Isometry3d& T) { return Eigen::AngleAxisd(T.linear()).angle(); }
 
 // Per-step drift noise of LidarParams (diagonal, covariance layout).
@@ -122,7 +114,8 @@ struct LidarOdometry::State {
 // Keyframe points are stored in the map frame (keyframe poses never change afterwards).
 void LidarOdometry::State::PushKeyframe(const Eigen::Isometry3d& T, const PointVec& edges,
                                         const PointVec& surfs) {
-  keyframes.push_back({T, Transformed(edges, T), Transformed(surfs, T), next_keyframe_id++});
+  keyframes.push_back(
+      {T, TransformedPoints(edges, T), TransformedPoints(surfs, T), next_keyframe_id++});
   if (Incremental()) {
     edge_voxels.Add(keyframes.back().id, keyframes.back().edges);
     surf_voxels.Add(keyframes.back().id, keyframes.back().surfs);
@@ -199,8 +192,8 @@ bool LidarOdometry::State::CloseLoop(Eigen::Isometry3d* T_map_cur, double* corre
     Keyframe& k = keyframes[j];
     const Eigen::Isometry3d& T_new = loops->pose(first + static_cast<int>(j));
     const Eigen::Isometry3d move = T_new * k.T_map_lidar.inverse();
-    k.edges = Transformed(k.edges, move);
-    k.surfs = Transformed(k.surfs, move);
+    k.edges = TransformedPoints(k.edges, move);
+    k.surfs = TransformedPoints(k.surfs, move);
     k.T_map_lidar = T_new;
   }
   RebuildMap();

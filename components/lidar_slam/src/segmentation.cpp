@@ -281,6 +281,14 @@ std::vector<uint32_t> VoxelDownsampleIndices(const PointVec& pts, double leaf_m)
   return out;
 }
 
+PointVec TransformedPoints(const PointVec& pts, const Eigen::Isometry3d& T) {
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Eigen::Vector3f t = T.translation().cast<float>();
+  PointVec out(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) out[i] = R * pts[i] + t;
+  return out;
+}
+
 PointVec VoxelDownsample(const PointVec& pts, double leaf_m) {
   if (leaf_m <= 0) return pts;
   PointVec out;

@@ -66,6 +66,9 @@ inline uint64_t VoxelKey(const Eigen::Vector3f& p, float inv_leaf) {
   return (cell(p.x()) << 42) | (cell(p.y()) << 21) | cell(p.z());
 }
 
+// The points moved by T (float arithmetic), e.g. from the LiDAR frame into the map frame.
+PointVec TransformedPoints(const PointVec& pts, const Eigen::Isometry3d& T);
+
 // Voxel-grid downsampling: per occupied voxel, the return nearest the voxel's centroid.
 PointVec VoxelDownsample(const PointVec& pts, double leaf_m);
 std::vector<uint32_t> VoxelDownsampleIndices(const PointVec& pts, double leaf_m);
