@@ -163,6 +163,13 @@ TEST(Sp3, IgsSp3cAndCodeSp3d) {
   EXPECT_EQ(d.epochs.size(), 73u);  // 18:00-24:00 inclusive every 5 min
 }
 
+TEST(SatParse, RefusesMoreThanThreePrnDigits) {
+  EXPECT_EQ(Sat::Parse("G05")->prn, 5);
+  EXPECT_EQ(Sat::Parse("S120")->prn, 120);
+  EXPECT_FALSE(Sat::Parse("G6666666666").has_value());  // was a signed overflow (fuzz_antex)
+  EXPECT_FALSE(Sat::Parse("G1234").has_value());
+}
+
 TEST(RinexClock, Igs300AndCode304) {
   P3_REQUIRE_DATA(igs, "igs-20100701/igs15904.clk");
   P3_REQUIRE_DATA(cod, "slac-20210428/COD0MGXFIN_20211180000_01D_30S_CLK.CLK");

@@ -25,6 +25,7 @@ std::optional<Sat> Sat::Parse(const std::string& s) {
   for (; i < s.size(); ++i) {
     if (s[i] == ' ' && digits == 0) continue;
     if (!std::isdigit(static_cast<unsigned char>(s[i]))) return std::nullopt;
+    if (digits == 3) return std::nullopt;  // PRNs have at most 3 digits (RINEX 3.04 3.5)
     prn = prn * 10 + (s[i] - '0');
     ++digits;
   }
