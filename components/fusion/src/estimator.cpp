@@ -449,6 +449,9 @@ std::optional<EpochEstimate> FusionEstimator::ProcessEpoch(const core::GpsTime& 
     }
   }
   last_epoch_ = t;
+  // Later epochs need the motion from this one on only: the track stays a few seconds long
+  // (bounded memory at any rate; TrackConfig::keep_s is the bound without GNSS epochs).
+  track_.PruneBefore(t + (-5.0));
   if (!initialized_) {
     TryInitialize();
     if (!initialized_) {
