@@ -229,20 +229,29 @@ p3_pipeline() {
     [ -n "$t_data0" ] && sync=(--start-at "$(awk -v n="$(p3l_now)" 'BEGIN {printf "%.3f", n + 3}')" \
       --data-start "$t_data0")
   fi
+  # The participants the sources wait for by name (a timeout names the missing one): the
+  # started nodes that read a source topic, and the recorder.
+  local names=() exe
+  ((record)) && names+=(p3_record)
+  for exe in "${P3P_STARTED[@]}"; do
+    case "$exe" in p3_lidar_slam_node | p3_gnss_node) names+=("$exe") ;; esac
+  done
+  local by_name=()
+  ((${#names[@]})) && by_name=(--wait-participants "$(IFS=,; echo "${names[*]}")")
   P3P_T_SOURCES=$(p3l_now)
   if [ -n "$sim" ]; then
     p3l_spawn sim_source "$P3P_LOGS/sim_source.log" "$P3_BIN/p3_sim_source" "${P3P_DDS[@]}" \
       "$sim" "${src_mode[@]}" --cloud-profile "$P3P_CLOUD_PROFILE" "${follow[@]}" \
       --wait-readers "$rec_n" --wait-topic-readers \
       "p3/lidar/points=$cloud_readers,p3/gnss/raw=$readers,p3/gnss/ephemeris=$readers" \
-      --data-dir "${P3_SHARED_DATA_DIR:-}" --no-progress
+      "${by_name[@]}" --data-dir "${P3_SHARED_DATA_DIR:-}" --no-progress
     sources+=(sim_source)
   fi
   if [ -n "$play" ]; then
     p3l_spawn play "$P3P_LOGS/play.log" "$P3_BIN/p3_play" "${P3P_DDS[@]}" "$play" \
       "${src_mode[@]}" --topics p3/lidar/points,p3/gnss/raw,p3/gnss/ephemeris \
       --profile-override "p3/lidar/points=$P3P_CLOUD_PROFILE" "${follow[@]}" \
-      --readers "$cloud_readers" --wait-readers 30 --no-progress
+      --readers "$cloud_readers" --wait-readers 30 "${by_name[@]}" --no-progress
     sources+=(play)
   fi
   if [ -n "$scans" ]; then
