@@ -4,18 +4,33 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include "p3/eval/trajectory.h"
 
 namespace p3::eval::test {
 
-// A fresh directory under TMPDIR (or /tmp), removed by nobody: tests write small files only.
+// The directories of TempDir, removed when the test program ends (kept with P3_KEEP_TEST_FILES).
+struct TempDirs {
+  std::vector<std::string> dirs;
+  ~TempDirs() {
+    if (std::getenv("P3_KEEP_TEST_FILES")) return;
+    std::error_code ec;
+    for (const std::string& d : dirs) std::filesystem::remove_all(d, ec);
+  }
+};
+
+// A fresh directory under TMPDIR (or /tmp).
 inline std::string TempDir(const std::string& tag) {
+  static TempDirs made;
   const char* base = std::getenv("TMPDIR");
   std::string tmpl = std::string(base ? base : "/tmp") + "/p3_eval_" + tag + "_XXXXXX";
   if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+  made.dirs.push_back(tmpl);
   return tmpl;
 }
 
