@@ -57,7 +57,8 @@ struct Options {
 
 // LidarParams numbers settable with --set (name as in params.h).
 std::map<std::string, double*> Settable(p3::lidar::LidarParams* p) {
-  return {{"dynamic.margin_m", &p->dynamic.margin_m},
+  return {{"dynamic.after_weak_max_sigma_m", &p->dynamic.after_weak_max_sigma_m},
+          {"dynamic.margin_m", &p->dynamic.margin_m},
           {"dynamic.margin_per_m", &p->dynamic.margin_per_m},
           {"dynamic.max_range_m", &p->dynamic.max_range_m},
           {"dynamic.min_vote_fraction", &p->dynamic.min_vote_fraction},
@@ -90,6 +91,10 @@ std::map<std::string, int*> SettableInt(p3::lidar::LidarParams* p) {
           {"dynamic.lag_long", &p->dynamic.lag_long},
           {"dynamic.min_votes", &p->dynamic.min_votes},
           {"dynamic.azimuth_halo", &p->dynamic.azimuth_halo}};
+}
+
+std::map<std::string, bool*> SettableBool(p3::lidar::LidarParams* p) {
+  return {{"dynamic.set_aside_at_start", &p->dynamic.set_aside_at_start}};
 }
 
 double Number(const std::string& opt, const char* v) {
@@ -169,15 +174,18 @@ Options Parse(int argc, char** argv) {
       const std::string name = kv.substr(0, eq);
       auto d = Settable(&o.params);
       auto n = SettableInt(&o.params);
-      if (eq == std::string::npos || (!d.count(name) && !n.count(name))) {
+      auto b = SettableBool(&o.params);
+      if (eq == std::string::npos || (!d.count(name) && !n.count(name) && !b.count(name))) {
         std::string all;
         for (const auto& [k, v] : d) all += " " + k;
         for (const auto& [k, v] : n) all += " " + k;
+        for (const auto& [k, v] : b) all += " " + k;
         Usage("--set NAME=VALUE with NAME one of:" + all);
       }
       const double x = Number("--set " + name, kv.c_str() + eq + 1);
       if (d.count(name)) *d[name] = x;
       if (n.count(name)) *n[name] = static_cast<int>(x);
+      if (b.count(name)) *b[name] = x != 0;
     } else if (a == "--quiet") {
       o.quiet = true;
     } else if (!a.empty() && a[0] == '-') {

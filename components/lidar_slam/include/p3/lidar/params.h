@@ -61,6 +61,11 @@ struct DynamicParams {
   // measured mixed (open park 30 s: 2 of 4 seeds better, 1 worse; the 95 s run and
   // urban-canyon-small worse), docs/results/lidar.md.
   bool set_aside_at_start = false;
+  // After a weak (degenerate or disagreeing) step the test still runs while the predicted
+  // step's largest translation sigma stays below this (its 3 sigma widen the margin); 0: never.
+  // Off: measured mixed (open park 30 s seeds 8 and 1201: 98.8% / 44.8% -> 2.0% / 1.6% drift,
+  // seed 7 20% -> 48%, the 95 s file seed 0.62% -> 1.26%), docs/results/lidar.md.
+  double after_weak_max_sigma_m = 0;
 };
 
 enum class CovarianceMethod { kSvdJacobian, kHessian };
