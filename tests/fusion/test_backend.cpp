@@ -337,6 +337,32 @@ TEST(FusionBackend, LidarGapFallsBackOnGnssAndResumes) {
   EXPECT_GE(g.out.back().lidar_factors, 18);
 }
 
+// The SLAM's first pose follows the first fix by its latency: the first epochs wait for it
+// (lidar_wait_s) instead of being fused without LiDAR because none has come yet, so a
+// replay gives the same states whichever input the transport delivers first.
+TEST(FusionBackend, FirstFixWaitsForTheFirstLidarPose) {
+  const SyntheticRun run = MakeRun(SyntheticSpec{});
+  FusionConfig cfg = Config(run);
+  cfg.lidar_wait_s = 5.0;
+  FusionEstimator est(cfg);
+  // Three GNSS epochs arrive 0.1 s apart before any LiDAR.
+  for (size_t k = 0; k < 3; ++k) est.AddGnss(run.gnss[k], 0.1 * static_cast<double>(k));
+  EXPECT_TRUE(est.Poll(0.3).empty());
+  size_t li = 0;
+  while (li < run.lidar.size() && run.lidar[li].t_cur < run.gnss[2].t + 0.2)
+    est.AddLidar(run.lidar[li++], 0.5);
+  const std::vector<EpochEstimate> out = est.Poll(0.5);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(est.counters().count("epochs_lidar_absent"), 0u);
+  EXPECT_EQ(est.counters().count("epochs_lidar_late"), 0u);
+  // Without any LiDAR, lidar_timeout_s after the first fix the epochs go on from GNSS alone.
+  FusionEstimator alone(cfg);
+  alone.AddGnss(run.gnss[0], 0.0);
+  EXPECT_TRUE(alone.Poll(cfg.lidar_timeout_s - 0.1).empty());
+  EXPECT_EQ(alone.Poll(cfg.lidar_timeout_s + 0.1).size(), 1u);
+  EXPECT_EQ(alone.counters().at("epochs_lidar_absent"), 1u);
+}
+
 TEST(FusionBackend, GnssGapDeadReckonsOnLidar) {
   const SyntheticRun run = MakeRun(SyntheticSpec{});
   FusionEstimator est(Config(run));
