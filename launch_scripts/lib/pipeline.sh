@@ -38,7 +38,8 @@ options:
 environment: P3_LIDAR_COV (hessian = Censi | svd = Algorithm 1), P3_SYS, P3_ELMASK,
   P3_FOLLOW_LAG (batch: GNSS epoch t waits for the pose stamped t - LAG; default one sweep
   period), P3_SCAN_AHEAD (batch: sweeps at most this far ahead of the poses [0.4 s]),
-  P3_PARTICIPANT (participant profile; batch default participant_shm), P3_PIPELINE_QUIET
+  P3_PARTICIPANT (participant profile; batch default participant_shm; participant_udp where a
+  SIGKILLed reader must cost the others nothing, qos/fastdds_profiles.xml), P3_PIPELINE_QUIET
   (idle seconds before the stop [3]), P3_GNSS_EXTRA_ARGS / P3_FUSION_EXTRA_ARGS (more
   p3_gnss_node / p3_fusion_node options)
   --secure DIR             DDS-Security: every component with its identity of the PKI folder

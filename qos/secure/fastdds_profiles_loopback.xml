@@ -73,7 +73,10 @@
       </rtps>
     </participant>
 
-    <!-- UDP only (no shared memory): used by the benchmark to measure the UDP path. -->
+    <!-- UDP only (no shared memory): the benchmark's UDP path, and the profile for graphs that
+         must lose nothing when a reader is SIGKILLed (P3_PARTICIPANT=participant_udp): over
+         shared memory a killed reader's port delayed the survivors by 0.2-0.9 s and cost 1-4
+         clouds in 3 of 16 runs, over UDP 0 in 8 (docs/results/reliability.md, section 3). -->
     <participant profile_name="participant_udp">
       <rtps>
         <!-- DDS-Security builtin plugins; the identity files come from P3_SECURITY_DIR. -->
