@@ -130,6 +130,11 @@ TEST_F(IoTest, ErrorsNameFileAndLine) {
   EXPECT_NE(e.find("no x, y, z"), std::string::npos) << e;
   e = Throws(Write("k.pcd", Header("x y z", "4 4 4", "F F F", 1, "lzma") + "1 2 3\n"));
   EXPECT_NE(e.find("unknown DATA kind 'lzma'"), std::string::npos) << e;
+  // A 1-byte float was read as 4 bytes past the buffer (fuzz_pcd): PCD 0.7 floats are 4 or 8.
+  e = Throws(Write("f1.pcd", Header("x y z", "4 4 1", "F F F", 1, "binary") + "\x01"));
+  EXPECT_NE(e.find("unsupported field type F1 of z"), std::string::npos) << e;
+  e = Throws(Write("ff.pcd", Header("x y z", "4 4 4", "F F FF", 1, "ascii") + "1 2 3\n"));
+  EXPECT_NE(e.find("unsupported field type FF4 of z"), std::string::npos) << e;
   e = Throws(Write("bad.bin", std::string(17, '\0')));
   EXPECT_NE(e.find("bad.bin: size 17 is not a multiple of 16"), std::string::npos) << e;
   e = Throws((dir_ / "missing.pcd").string());

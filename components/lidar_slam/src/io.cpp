@@ -104,10 +104,12 @@ PcdHeader ParseHeader(const std::string& f, const std::string& buf) {
   for (size_t i = 0; i < h.fields.size(); ++i) {
     Field& fd = h.fields[i];
     const size_t size = ToSize(f, h.data_line, sizes[i]);
-    fd.type = types[i].empty() ? '?' : types[i][0];
+    fd.type = types[i].size() == 1 ? types[i][0] : '?';
     const size_t count = counts.empty() ? 1 : ToSize(f, h.data_line, counts[i]);
+    // PCD 0.7: F is 4 or 8 bytes, I and U 1, 2, 4 or 8.
     if ((fd.type != 'F' && fd.type != 'I' && fd.type != 'U') ||
-        !(size == 1 || size == 2 || size == 4 || size == 8))
+        !(size == 1 || size == 2 || size == 4 || size == 8) ||
+        (fd.type == 'F' && size != 4 && size != 8))
       Fail(f, h.data_line, "unsupported field type " + types[i] + sizes[i] + " of " + fd.name);
     if (count < 1 || count > kMaxCount)
       Fail(f, h.data_line,
