@@ -46,7 +46,9 @@ Writer::~Writer() {
 }
 
 void Writer::fail(const std::string& what) {
-  failed_ = true;
+  // On the background worker the error reaches the caller through worker_error_ at its next
+  // chunk (the first error, not a later "write after close").
+  if (!options_.background || std::this_thread::get_id() != worker_.get_id()) failed_ = true;
   if (file_) std::fclose(file_);
   file_ = nullptr;
   throw Error(path_ + ": " + what);
