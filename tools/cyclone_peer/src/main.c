@@ -357,7 +357,8 @@ static int run_subscribe(const options_t *o, dds_entity_t reader, dds_entity_t e
 }
 
 static void print_summary(const options_t *o, stats_t *s) {
-  qsort(s->lat_ms, s->lat_n, sizeof(double), cmp_double);
+  /* qsort's base must not be NULL even for 0 elements (C11 7.22.5): publishers have none. */
+  if (s->lat_n > 0) qsort(s->lat_ms, s->lat_n, sizeof(double), cmp_double);
   double span = (double)(s->last - s->first) * 1e-9;
   double rate = span > 0 && s->received > 1 ? (double)(s->received - 1) / span : 0;
   if (!strcmp(o->mode, "publish")) rate = span > 0 ? (double)s->published / span : 0;
