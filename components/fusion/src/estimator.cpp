@@ -33,6 +33,8 @@ struct FusionEstimator::NodeInfo {
 
 namespace {
 
+constexpr double kTrackBehindEpochS = 5.0;  // LiDAR track kept behind the last epoch
+
 // CPU time of this thread: the cost of an epoch whatever else the machine runs.
 double NowMs() { return core::ThreadCpuMs(); }
 
@@ -91,7 +93,9 @@ bool FusionEstimator::CheckGnss(const GnssInput& in, std::string* why) {
 
 bool FusionEstimator::AddGnss(const GnssInput& in, double wall_s, std::string* why) {
   last_gnss_wall_s_ = wall_s;
-  if (first_gnss_wall_s_ < -1e299) first_gnss_wall_s_ = wall_s;
+  // While no LiDAR came yet its absence is counted from the first GNSS input (the SLAM's first
+  // pose follows the first fix by its latency).
+  if (last_lidar_wall_s_ < -1e299) last_lidar_wall_s_ = wall_s;
   if (!CheckGnss(in, why)) return false;
   if (last_gnss_t_ && !(*last_gnss_t_ < in.t)) {
     Count("gnss_out_of_order");
@@ -153,11 +157,7 @@ std::vector<EpochEstimate> FusionEstimator::Poll(double wall_s) {
       const Pending& p = pending_.front();
       const bool lidar_there = !track_.empty() && !(track_.newest() < p.in.t);
       const bool waited = wall_s - p.arrival_wall_s > cfg_.lidar_wait_s;
-      // Absent: no LiDAR input for lidar_timeout_s, counted from the first GNSS input while
-      // none came yet (the SLAM's first pose follows the first fix by its latency).
-      const double lidar_ref_s =
-          last_lidar_wall_s_ > -1e299 ? last_lidar_wall_s_ : first_gnss_wall_s_;
-      const bool lidar_absent = wall_s - lidar_ref_s > cfg_.lidar_timeout_s;
+      const bool lidar_absent = wall_s - last_lidar_wall_s_ > cfg_.lidar_timeout_s;
       if (!lidar_there && !waited && !lidar_absent) break;
       if (!lidar_there) Count(lidar_absent ? "epochs_lidar_absent" : "epochs_lidar_late");
       const GnssInput in = p.in;
@@ -456,7 +456,7 @@ std::optional<EpochEstimate> FusionEstimator::ProcessEpoch(const core::GpsTime& 
   last_epoch_ = t;
   // Later epochs need the motion from this one on only: the track stays a few seconds long
   // (bounded memory at any rate; TrackConfig::keep_s is the bound without GNSS epochs).
-  track_.PruneBefore(t + (-5.0));
+  track_.PruneBefore(t + (-kTrackBehindEpochS));
   if (!initialized_) {
     TryInitialize();
     if (!initialized_) {

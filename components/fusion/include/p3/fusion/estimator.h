@@ -200,7 +200,7 @@ class FusionEstimator {
   std::optional<core::GpsTime> last_gnss_t_;     // newest GNSS input accepted
   std::optional<Eigen::Vector3d> last_fix_enu_;  // newest fix that entered (or would)
   std::optional<core::GpsTime> last_fix_t_;
-  double last_lidar_wall_s_ = -1e300, last_gnss_wall_s_ = -1e300, first_gnss_wall_s_ = -1e300;
+  double last_lidar_wall_s_ = -1e300, last_gnss_wall_s_ = -1e300;
   int consecutive_refusals_ = 0;
   bool gate_reset_now_ = false;  // the last GateFix re-admitted a fix after refusals
   std::optional<Eigen::Vector3d> last_vel_enu_;  // Doppler velocity of the previous fix
