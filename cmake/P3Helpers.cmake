@@ -27,16 +27,22 @@ endfunction()
 # ctest entry per test binary. LABELS is required (unit, dds, interop, replay, gnss, lidar,
 # sim, fusion, realdata). Tests run with the source dir as working directory and get
 # P3_SHARED_DATA_DIR and P3_BIN_DIR in their environment.
+# SANITIZED_TIMEOUT replaces the tripled TIMEOUT in the sanitizer build (simulation-heavy tests).
 function(p3_gtest name)
-  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "TIMEOUT;SANITIZED_TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT A_LABELS)
     message(FATAL_ERROR "p3_gtest(${name}): LABELS is required")
   endif()
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()
+  set(sanitized_env "")
   if(P3_SANITIZE)
     math(EXPR A_TIMEOUT "${A_TIMEOUT} * 3")  # sanitized binaries run 2-5x slower
+    if(A_SANITIZED_TIMEOUT)
+      set(A_TIMEOUT ${A_SANITIZED_TIMEOUT})
+    endif()
+    set(sanitized_env ";P3_SANITIZED=1")  # lets real-time tests slow their clock (see tests)
   endif()
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main Threads::Threads)
@@ -44,7 +50,7 @@ function(p3_gtest name)
   p3_warnings(${name})
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT}
-    ENVIRONMENT "P3_SHARED_DATA_DIR=${P3_SHARED_DATA_DIR};P3_BIN_DIR=${CMAKE_BINARY_DIR}/bin;P3_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    ENVIRONMENT "P3_SHARED_DATA_DIR=${P3_SHARED_DATA_DIR};P3_BIN_DIR=${CMAKE_BINARY_DIR}/bin;P3_SOURCE_DIR=${CMAKE_SOURCE_DIR}${sanitized_env}")
 endfunction()
 
 # p3_script_test(NAME COMMAND ... LABELS ...) : a test driven by a shell/node script.

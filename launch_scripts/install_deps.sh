@@ -21,6 +21,7 @@ packages=(
   python3-rosbag python3-sensor-msgs python3-std-msgs  # the bag writer of its test
   libzstd-dev liblz4-dev                          # MCAP chunk compression (p3_mcap)
   clang libclang-rt-14-dev                        # libFuzzer + ASan/UBSan runtimes (tests/fuzz)
+  time                                            # CPU seconds of a fuzz run (run_fuzz.sh)
   openssl libssl-dev                              # DDS-Security PKI (make_pki.sh) and its check
 )
 

@@ -4,7 +4,9 @@
 # New inputs go to WORK/corpus (the committed corpus is never modified: merge by hand with
 # `BIN -merge=1 tests/fuzz/corpus/NAME WORK/corpus`); crashes, leaks and timeouts go to
 # WORK/artifacts and fail the run (exit 1) with the reproducer's path. The last line printed
-# is "fuzz NAME: RUNS execs in SECS s (EXEC_S/s), corpus N files".
+# is "fuzz NAME: RUNS execs in SECS s (EXEC_S/s), CPU C s, corpus N files" (CPU = user + system
+# time of the fuzzer, the figure the 10-CPU-minute target counts). Readers that take a path get
+# their input file in $TMPDIR, /dev/shm by default: on disk, I/O waits cost half the CPU share.
 set -euo pipefail
 target='' corpus='' work='' seconds=4 extra=()
 while (($#)); do
@@ -25,15 +27,19 @@ cp -n "$corpus"/* "$work/corpus/" 2>/dev/null || true
 log="$work/last.log"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
+cpu_file="$work/cpu_seconds"
 start=$(date +%s.%N)
 set +e
-"$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+/usr/bin/time -f '%U %S' -o "$cpu_file" \
+  "$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
   -artifact_prefix="$work/artifacts/" "${extra[@]}" "$work/corpus" >"$log" 2>&1
 rc=$?
 set -e
 end=$(date +%s.%N)
 runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
 files=$(ls "$work/corpus" | wc -l)
+cpu=$(tail -1 "$cpu_file" 2>/dev/null | awk '{ printf "%.0f", $1 + $2 }')
 secs=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }')
 rate=$(awk -v r="${runs:-0}" -v s="$secs" 'BEGIN { printf "%.0f", (s > 0 ? r / s : 0) }')
 if [ "$rc" -ne 0 ]; then
@@ -41,4 +47,4 @@ if [ "$rc" -ne 0 ]; then
   echo "fuzz $name: FAILED (exit $rc), log $log" >&2
   exit 1
 fi
-echo "fuzz $name: ${runs:-0} execs in $secs s ($rate/s), corpus $files files"
+echo "fuzz $name: ${runs:-0} execs in $secs s ($rate/s), CPU $cpu s, corpus $files files"

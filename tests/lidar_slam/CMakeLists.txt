@@ -13,6 +13,8 @@ p3_gtest(test_lidar_montecarlo SOURCES test_montecarlo.cpp DEPS p3_lidar_test_sc
   LABELS unit lidar TIMEOUT 180)
 p3_gtest(test_lidar_odometry SOURCES test_odometry.cpp DEPS p3_lidar_test_scene
   LABELS unit lidar TIMEOUT 120)
+p3_gtest(test_lidar_dynamic_filter SOURCES test_dynamic_filter.cpp DEPS p3_lidar_slam
+  LABELS unit lidar TIMEOUT 60)
 p3_gtest(test_lidar_io SOURCES test_io.cpp DEPS p3_lidar_slam LABELS unit lidar TIMEOUT 60)
 p3_gtest(test_lidar_realdata SOURCES test_realdata.cpp DEPS p3_lidar_slam
   LABELS unit lidar realdata TIMEOUT 120)
@@ -28,8 +30,9 @@ if(P3_PARTS STREQUAL "all" OR "sim" IN_LIST P3_PARTS)
     LABELS lidar sim TIMEOUT 120)
   add_dependencies(test_lidar_sim_corner p3_sim_cli)
   # Issue 12: open park, stop with traffic, one-sided street (20 s each, other seeds).
+  # Sanitized, its 6 simulated runs take more than 10x (over 900 s).
   p3_gtest(test_lidar_sim_dynamic SOURCES test_sim_dynamic.cpp DEPS p3_lidar_slam
-    LABELS lidar sim TIMEOUT 300)
+    LABELS lidar sim TIMEOUT 300 SANITIZED_TIMEOUT 2400)
   add_dependencies(test_lidar_sim_dynamic p3_sim_cli)
   # Session 6: the calibrated relative covariance on a held-out seed (in-band share).
   p3_gtest(test_lidar_sim_relcov SOURCES test_sim_relcov.cpp DEPS p3_lidar_slam

@@ -51,6 +51,10 @@ bool NavDataPresent() {
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
+// Real-time factor of the source: 1, or 0.25 in the sanitizer build (build-asan), whose
+// simulator computes only 0.4-0.6 s of data per second and so could not keep any rate.
+double SourceRate() { return std::getenv("P3_SANITIZED") ? 0.25 : 1.0; }
+
 }  // namespace
 
 TEST(DeadReader, RealTimeSourceKeepsItsRateAfterKill9OfAReader) {
@@ -76,10 +80,12 @@ TEST(DeadReader, RealTimeSourceKeepsItsRateAfterKill9OfAReader) {
                        QosPath("fastdds_profiles_loopback.xml"), "--topics",
                        "p3/lidar/points,p3/gnss/raw,p3/gnss/ephemeris,p3/sim/truth,p3/lidar/pose",
                        "--no-republish", "--report", "0", "--log-level", "warn"});
-  char duration[32];
+  const double rate = SourceRate();
+  char duration[32], rate_text[32];
   std::snprintf(duration, sizeof duration, "%.0f", kDuration);
+  std::snprintf(rate_text, sizeof rate_text, "%.2f", rate);
   ChildProcess source({BinPath("p3_sim_source"), ScenarioPath(), "--domain", std::to_string(domain),
-                       "--qos", QosPath("fastdds_profiles_loopback.xml"), "--rate", "1",
+                       "--qos", QosPath("fastdds_profiles_loopback.xml"), "--rate", rate_text,
                        "--duration", duration, "--wait-topic-readers",
                        "p3/lidar/points=2,p3/gnss/raw=2", "--no-progress", "--log-level", "info",
                        "--profile", "participant_udp"});
@@ -90,7 +96,7 @@ TEST(DeadReader, RealTimeSourceKeepsItsRateAfterKill9OfAReader) {
       std::lock_guard<std::mutex> lock(mutex);
       if (!arrival.empty()) first = arrival.front();
     }
-    if (first != Clock::time_point{} && Seconds(Clock::now() - first) >= kKillAfter) break;
+    if (first != Clock::time_point{} && Seconds(Clock::now() - first) >= kKillAfter / rate) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_NE(first, Clock::time_point{}) << source.output() << victim.output();
@@ -103,7 +109,7 @@ TEST(DeadReader, RealTimeSourceKeepsItsRateAfterKill9OfAReader) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   const double noticed_s = Seconds(Clock::now() - killed);
-  ASSERT_EQ(source.Wait(kDuration + 30), 0) << source.output();
+  ASSERT_EQ(source.Wait(kDuration / rate + 30), 0) << source.output();
 
   const std::string& out = source.output();
   std::printf("%s\n", out.c_str());
@@ -127,8 +133,8 @@ TEST(DeadReader, RealTimeSourceKeepsItsRateAfterKill9OfAReader) {
   std::lock_guard<std::mutex> lock(mutex);
   ASSERT_GE(arrival.size(), 2u);
   // Rate kept: the clouds span (scans - 1) / 10 Hz of data; their arrivals at the surviving
-  // reader must span no more than that / 0.99.
-  const double data_span = (static_cast<double>(scans) - 1) / 10.0;
+  // reader must span no more than that / (0.99 rate).
+  const double data_span = (static_cast<double>(scans) - 1) / 10.0 / rate;
   const double rate_ratio = data_span / Seconds(arrival.back() - arrival.front());
   double max_gap_after_kill = 0, gap_at = 0;
   size_t after = 0;
@@ -153,7 +159,7 @@ TEST(DeadReader, RealTimeSourceKeepsItsRateAfterKill9OfAReader) {
   EXPECT_EQ(late, 0) << out;  // never 0.1 s behind schedule (before: 56 late steps)
   // Before: 1 s acknowledgement waits on the dead reader, a 2.0 s gap. Measured now over UDP
   // 0.13-0.19 s (a cloud every 0.1 s).
-  EXPECT_LT(max_gap_after_kill, 0.3) << out;
+  EXPECT_LT(max_gap_after_kill, 0.3 / rate) << out;
   // The surviving reader gets everything, in order.
   EXPECT_EQ(arrival.size(), scans);
   EXPECT_EQ(clouds.stats().lost, 0u);

@@ -63,6 +63,7 @@ std::map<std::string, double*> Settable(p3::lidar::LidarParams* p) {
           {"dynamic.max_range_m", &p->dynamic.max_range_m},
           {"dynamic.min_vote_fraction", &p->dynamic.min_vote_fraction},
           {"dynamic.max_extent_m", &p->dynamic.max_extent_m},
+          {"dynamic.min_seen_fraction", &p->dynamic.min_seen_fraction},
           {"cov_censi_scale", &p->cov_censi_scale},
           {"cov_residual_scale", &p->cov_residual_scale},
           {"cov_step_t_m", &p->cov_step_t_m},
@@ -94,7 +95,8 @@ std::map<std::string, int*> SettableInt(p3::lidar::LidarParams* p) {
 }
 
 std::map<std::string, bool*> SettableBool(p3::lidar::LidarParams* p) {
-  return {{"dynamic.set_aside_at_start", &p->dynamic.set_aside_at_start}};
+  return {{"dynamic.set_aside_at_start", &p->dynamic.set_aside_at_start},
+          {"dynamic.require_static_evidence", &p->dynamic.require_static_evidence}};
 }
 
 double Number(const std::string& opt, const char* v) {

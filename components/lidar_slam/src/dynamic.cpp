@@ -51,8 +51,8 @@ void DynamicFilter::AddReference(const RangeImage& img, const Eigen::Isometry3d&
   while (static_cast<int>(refs_.size()) > std::max(p_.lag_short, p_.lag_long)) refs_.pop_back();
 }
 
-bool DynamicFilter::InFreeSpace(const Ref& ref, const Eigen::Vector3f& q_map,
-                                float margin_m) const {
+DynamicFilter::Seen DynamicFilter::Classify(const Ref& ref, const Eigen::Vector3f& q_map,
+                                            float margin_m) const {
   constexpr float kTwoPi = 2 * static_cast<float>(M_PI), kPi = static_cast<float>(M_PI);
   const Eigen::Vector3f q0 = ref.T_start_map * q_map;
   const int col0 = std::clamp(
@@ -61,22 +61,24 @@ bool DynamicFilter::InFreeSpace(const Ref& ref, const Eigen::Vector3f& q_map,
   const float s = ref.col_s[col0];
   const Eigen::Vector3f q = ref.motion.R(s).transpose() * (q0 - ref.motion.t(s));
   const float rho = std::sqrt(q.x() * q.x() + q.y() * q.y()), d = q.norm();
-  if (!(rho > 0.5f)) return false;
+  if (!(rho > 0.5f)) return Seen::kUnknown;
   const float tan_e = q.z() / rho;
   const int r_hi = static_cast<int>(
       std::lower_bound(ref.tan_elev.begin(), ref.tan_elev.end(), tan_e) - ref.tan_elev.begin());
-  if (r_hi <= 0 || r_hi >= ref.rows) return false;  // outside the vertical field of view
+  if (r_hi <= 0 || r_hi >= ref.rows) return Seen::kUnknown;  // outside the vertical field of view
   const float fc = (FastAtan2(q.y(), q.x()) + kPi) / kTwoPi * static_cast<float>(ref.cols) - 0.5f;
   const int c_lo = static_cast<int>(std::floor(fc));
-  const float limit = d + margin_m + static_cast<float>(p_.margin_per_m) * d;
+  const float tolerance = margin_m + static_cast<float>(p_.margin_per_m) * d;
   const int w = std::max(0, p_.azimuth_halo);
+  bool free = true;
   for (int r : {r_hi - 1, r_hi})
     for (int k = c_lo - w; k <= c_lo + 1 + w; ++k) {
       const int c = (k % ref.cols + ref.cols) % ref.cols;
       const float range = ref.range[r * ref.cols + c];
-      if (range < 0 || range <= limit) return false;  // unknown, or the ray ends near q
+      if (range >= 0 && std::abs(range - d) <= tolerance) return Seen::kSeen;
+      if (range < 0 || range <= d + tolerance) free = false;  // empty, or it ends before q
     }
-  return true;
+  return free ? Seen::kFree : Seen::kUnknown;
 }
 
 std::vector<uint8_t> DynamicFilter::Candidates(const RangeImage& img,
@@ -142,18 +144,22 @@ void DynamicFilter::Detect(const RangeImage& img, const Eigen::Isometry3d& T_map
   const Eigen::Isometry3f T = T_map_start.cast<float>();
   const float inv_dt = static_cast<float>(1.0 / dt_s);
   const float max_r = static_cast<float>(p_.max_range_m);
-  std::vector<uint32_t> tested(n_lab, 0), votes(n_lab, 0);
+  std::vector<uint32_t> tested(n_lab, 0), votes(n_lab, 0), seen(n_lab, 0);
+  const Ref* evidence = refs.back().first;  // the lag_long sweep (static evidence)
   for (size_t k = 0; k < L.size(); ++k) {
     const int32_t l = L[k];
     if (l < 3 || !candidate[l] || img.range[k] > max_r) continue;
     const float s = img.time_s[k] * inv_dt;
     const Eigen::Vector3f q_map = T * (motion.R(s) * img.xyz[k] + motion.t(s));
     ++tested[l];
-    for (const auto& [r, margin] : refs)
-      if (InFreeSpace(*r, q_map, margin)) {
+    for (const auto& [r, margin] : refs) {
+      const Seen v = Classify(*r, q_map, margin);
+      if (v == Seen::kFree) {
         ++votes[l];
         break;
       }
+      if (v == Seen::kSeen && r == evidence) ++seen[l];
+    }
   }
   std::vector<uint8_t> moving(n_lab, 0);
   for (size_t l = 3; l < n_lab; ++l) {
@@ -162,6 +168,11 @@ void DynamicFilter::Detect(const RangeImage& img, const Eigen::Isometry3d& T_map
     moving[l] = votes[l] >= static_cast<uint32_t>(std::max(1, p_.min_votes)) &&
                 votes[l] >= p_.min_vote_fraction * tested[l];
     c->dynamic_clusters += moving[l];
+    if (p_.require_static_evidence && !moving[l] && tested[l] > 0 &&
+        seen[l] < p_.min_seen_fraction * tested[l]) {
+      moving[l] = 1;  // no evidence of being static: set aside like a moving one
+      ++c->unconfirmed_clusters;
+    }
   }
   for (size_t k = 0; k < L.size(); ++k)
     if (L[k] >= 3 && moving[L[k]]) {

@@ -42,6 +42,7 @@ std::vector<std::pair<std::string, uint64_t>> ScanCounters::ToList() const {
           {"dynamic_tested", dynamic_tested},
           {"dynamic_in_free_space", dynamic_in_free_space},
           {"dynamic_clusters", dynamic_clusters},
+          {"unconfirmed_clusters", unconfirmed_clusters},
           {"dynamic_points", dynamic_points},
           {"edge_features", edge_features},
           {"surf_features", surf_features},

@@ -68,10 +68,13 @@ class DynamicFilter {
     SweepMotion motion;
     float dt_s = 0.1f;
   };
-  // 1 when q (map frame) lies in front of all four rays of ref around its direction.
+  // What ref saw of q (map frame): kFree when q lies in front of every ray around its
+  // direction, kSeen when one of them ends at q within the margin, else kUnknown (occluded
+  // then, an empty ray, outside the field of view).
+  enum class Seen { kUnknown, kFree, kSeen };
   // Cluster id -> 1 when vehicle-sized (a candidate of the test), from the cells' extents.
   std::vector<uint8_t> Candidates(const RangeImage& img, const std::vector<int32_t>& L) const;
-  bool InFreeSpace(const Ref& ref, const Eigen::Vector3f& q_map, float margin_m) const;
+  Seen Classify(const Ref& ref, const Eigen::Vector3f& q_map, float margin_m) const;
   DynamicParams p_;
   std::deque<Ref> refs_;  // newest first
 };

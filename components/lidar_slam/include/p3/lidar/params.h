@@ -66,6 +66,16 @@ struct DynamicParams {
   // Off: measured mixed (open park 30 s seeds 8 and 1201: 98.8% / 44.8% -> 2.0% / 1.6% drift,
   // seed 7 20% -> 48%, the 95 s file seed 0.62% -> 1.26%), docs/results/lidar.md.
   double after_weak_max_sigma_m = 0;
+  // Positive evidence: where the test runs, a vehicle-sized cluster not found moving is used
+  // only when at least min_seen_fraction of its tested returns lie on what the lag_long sweep
+  // saw (a ray around its direction ends within the margin). A car driving along at the ego's
+  // speed is never in space seen free (the earlier sweep saw the car itself, nearer, in that
+  // direction): it lacks this evidence and is set aside. Off: measured mixed, with
+  // after_weak_max_sigma_m 0.2 8 of 11 runs better (one-sided street 13.0% -> 2.3% drift, park
+  // seeds 8 / 1201 98.8% / 44.8% -> 1.9% / 1.7%) but the park's file seed 0.62% -> 3.3% and
+  // city precision 0.88 -> 0.53 (facades set aside), docs/results/lidar.md "Session 8".
+  bool require_static_evidence = false;
+  double min_seen_fraction = 0.3;
 };
 
 enum class CovarianceMethod { kSvdJacobian, kHessian };

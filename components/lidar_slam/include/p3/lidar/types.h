@@ -71,6 +71,7 @@ struct ScanCounters {
   uint64_t edge_features = 0, surf_features = 0;
   uint64_t dynamic_tested = 0, dynamic_in_free_space = 0;  // returns tested, found in front
   uint64_t dynamic_clusters = 0, dynamic_points = 0;       // rejected as moving
+  uint64_t unconfirmed_clusters = 0;  // set aside: no evidence of being static (dynamic.h)
   uint64_t odom_correspondences = 0, map_correspondences = 0;
   int odom_iterations = 0, map_iterations = 0;
   int rings = 0;  // rings of the range image
