@@ -13,7 +13,7 @@ p3_gtest(test_lidar_montecarlo SOURCES test_montecarlo.cpp DEPS p3_lidar_test_sc
   LABELS unit lidar TIMEOUT 180)
 p3_gtest(test_lidar_odometry SOURCES test_odometry.cpp DEPS p3_lidar_test_scene
   LABELS unit lidar TIMEOUT 120)
-p3_gtest(test_lidar_dynamic_filter SOURCES test_dynamic_filter.cpp DEPS p3_lidar_slam
+p3_gtest(test_lidar_dynamic_filter SOURCES test_dynamic_filter.cpp DEPS p3_lidar_test_scene
   LABELS unit lidar TIMEOUT 60)
 p3_gtest(test_lidar_io SOURCES test_io.cpp DEPS p3_lidar_slam LABELS unit lidar TIMEOUT 60)
 p3_gtest(test_lidar_realdata SOURCES test_realdata.cpp DEPS p3_lidar_slam

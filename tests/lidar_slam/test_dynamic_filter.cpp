@@ -5,10 +5,10 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <limits>
 #include <vector>
 
 #include "p3/lidar/dynamic.h"
+#include "sim_scene.h"
 
 namespace {
 
@@ -19,35 +19,30 @@ using p3::lidar::ScanCounters;
 
 constexpr int kRows = 32, kCols = 720;
 constexpr double kStepM = 1.0, kDtS = 0.1, kGroundZ = -1.8;
+constexpr double kMaxRangeM = 1e4;  // the road is hit far away by rays just below the horizon
 constexpr int kLead = 3, kParked = 4, kOncoming = 5;  // cluster labels
 
-struct Box {
-  Eigen::Vector3d lo, hi;
-  int label;
-};
-
-// Boxes in the world at sweep k (the sensor at x = k kStepM, z = 0).
-std::vector<Box> Scene(int k) {
+// The world at sweep k (the sensor at x = k kStepM, z = 0): ground, then the boxes of the car
+// driving along, the parked car and the oncoming car, in the order of their labels.
+p3::lidar::test::Scene SceneAt(int k) {
   const double ego_x = k * kStepM, oncoming_x = 30.0 - (k - 11) * kStepM;  // 10 m/s towards
-  return {{{ego_x + 8, -1, -1.5}, {ego_x + 12.5, 1, 0}, kLead},
-          {{28, 4, -1.5}, {32.5, 6, 0}, kParked},
-          {{oncoming_x, -5, -1.5}, {oncoming_x + 4.5, -3, 0}, kOncoming}};
+  p3::lidar::test::Scene scene;
+  scene.ground_z = kGroundZ;
+  scene.boxes = {{{ego_x + 8, -1, -1.5}, {ego_x + 12.5, 1, 0}},
+                 {{28, 4, -1.5}, {32.5, 6, 0}},
+                 {{oncoming_x, -5, -1.5}, {oncoming_x + 4.5, -3, 0}}};
+  return scene;
 }
 
-// Slab intersection: the entry distance along unit dir d from o, or +inf.
-double Hit(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(d[a]) < 1e-12) {
-      if (o[a] < b.lo[a] || o[a] > b.hi[a]) return t1;
-      continue;
-    }
-    double ta = (b.lo[a] - o[a]) / d[a], tb = (b.hi[a] - o[a]) / d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
+// Label of a hit point: the box holding it (kLead + index), else the ground.
+int LabelOf(const p3::lidar::test::Scene& scene, const Eigen::Vector3d& p) {
+  constexpr double kEps = 1e-6;
+  for (size_t i = 0; i < scene.boxes.size(); ++i) {
+    const auto& b = scene.boxes[i];
+    if ((p.array() >= b.lo.array() - kEps).all() && (p.array() <= b.hi.array() + kEps).all())
+      return kLead + static_cast<int>(i);
   }
-  return t0 <= t1 ? t0 : std::numeric_limits<double>::infinity();
+  return p3::lidar::kLabelGround;
 }
 
 // The range image of sweep k with a label per cell (1 ground, box labels, 0 empty).
@@ -60,7 +55,7 @@ RangeImage Sweep(int k, std::vector<int32_t>* labels) {
   img.time_s.assign(kRows * kCols, 0.f);
   labels->assign(kRows * kCols, 0);
   const Eigen::Vector3d o(k * kStepM, 0, 0);
-  const std::vector<Box> boxes = Scene(k);
+  const p3::lidar::test::Scene scene = SceneAt(k);
   for (int r = 0; r < kRows; ++r) {
     const double elev = (-20.0 + 25.0 * r / (kRows - 1)) * M_PI / 180.0;
     img.ring_elev_deg.push_back(elev * 180.0 / M_PI);
@@ -69,16 +64,11 @@ RangeImage Sweep(int k, std::vector<int32_t>* labels) {
       const double az = -M_PI + (c + 0.5) * 2 * M_PI / kCols;
       const Eigen::Vector3d d(std::cos(elev) * std::cos(az), std::cos(elev) * std::sin(az),
                               std::sin(elev));
-      double best = d.z() < 0 ? kGroundZ / d.z() : std::numeric_limits<double>::infinity();
-      int label = std::isfinite(best) ? p3::lidar::kLabelGround : 0;
-      for (const Box& b : boxes) {
-        const double t = Hit(b, o, d);
-        if (t < best) best = t, label = b.label;
-      }
-      if (!std::isfinite(best)) continue;
-      img.range[img.idx(r, c)] = static_cast<float>(best);
-      img.xyz[img.idx(r, c)] = (best * d).cast<float>();
-      (*labels)[img.idx(r, c)] = label;
+      double s = 0;
+      if (!scene.Cast(o, d, kMaxRangeM, &s)) continue;
+      img.range[img.idx(r, c)] = static_cast<float>(s);
+      img.xyz[img.idx(r, c)] = (s * d).cast<float>();
+      (*labels)[img.idx(r, c)] = LabelOf(scene, o + s * d);
     }
   }
   return img;

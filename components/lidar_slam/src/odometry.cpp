@@ -349,14 +349,13 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
   // Not before a first step is registered (no prediction), nor after a weak or inconsistent
   // step: the prediction (and the earlier poses) may then be off by more than any margin, and
   // rejecting static clusters would remove what is left.
+  const bool motion_known = S.initialized && S.velocity_known;
   const double step_sigma =
-      S.initialized && S.velocity_known
-          ? std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
-                                        S.velocity_cov.topLeftCorner<3, 3>())
-                                        .eigenvalues()(2)))
-          : 0.0;
-  if (S.initialized && S.velocity_known &&
-      (!S.last_step_weak || step_sigma < p.dynamic.after_weak_max_sigma_m)) {
+      motion_known ? std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
+                                                 S.velocity_cov.topLeftCorner<3, 3>())
+                                                 .eigenvalues()(2)))
+                   : 0.0;
+  if (motion_known && (!S.last_step_weak || step_sigma < p.dynamic.after_weak_max_sigma_m)) {
     S.dynamic.Detect(img, S.T_map_last * pred, pred, dt, step_sigma, &labels, &moving_cells,
                      &r.counters);
   } else if (S.initialized) {
