@@ -5,9 +5,11 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "p3/lidar/dynamic.h"
+#include "p3/lidar/preprocess.h"
 #include "sim_scene.h"
 
 namespace {
@@ -45,8 +47,9 @@ int LabelOf(const p3::lidar::test::Scene& scene, const Eigen::Vector3d& p) {
   return p3::lidar::kLabelGround;
 }
 
-// The range image of sweep k with a label per cell (1 ground, box labels, 0 empty).
-RangeImage Sweep(int k, std::vector<int32_t>* labels) {
+// The range image of a scene seen from o with a label per cell (1 ground, box labels, 0 empty).
+RangeImage Cast(const p3::lidar::test::Scene& scene, const Eigen::Vector3d& o,
+                std::vector<int32_t>* labels) {
   RangeImage img;
   img.rows = kRows;
   img.cols = kCols;
@@ -54,8 +57,6 @@ RangeImage Sweep(int k, std::vector<int32_t>* labels) {
   img.xyz.assign(kRows * kCols, Eigen::Vector3f::Zero());
   img.time_s.assign(kRows * kCols, 0.f);
   labels->assign(kRows * kCols, 0);
-  const Eigen::Vector3d o(k * kStepM, 0, 0);
-  const p3::lidar::test::Scene scene = SceneAt(k);
   for (int r = 0; r < kRows; ++r) {
     const double elev = (-20.0 + 25.0 * r / (kRows - 1)) * M_PI / 180.0;
     img.ring_elev_deg.push_back(elev * 180.0 / M_PI);
@@ -72,6 +73,11 @@ RangeImage Sweep(int k, std::vector<int32_t>* labels) {
     }
   }
   return img;
+}
+
+// The range image of sweep k with a label per cell.
+RangeImage Sweep(int k, std::vector<int32_t>* labels) {
+  return Cast(SceneAt(k), Eigen::Vector3d(k * kStepM, 0, 0), labels);
 }
 
 Eigen::Isometry3d At(int k) {
@@ -126,6 +132,47 @@ TEST(DynamicFilter, StaticEvidenceSetsAsideTheCarDrivingAlongAndKeepsTheParkedOn
   EXPECT_EQ(o.oncoming_set_aside, o.oncoming_cells);
   EXPECT_EQ(o.counters.dynamic_clusters, 1u);
   EXPECT_EQ(o.counters.unconfirmed_clusters, 1u);
+}
+
+// Ground labelling (segmentation.cpp) with cars and a wall standing on the road: LeGO-LOAM's
+// rule labels both ends of a flat link between rings, so the lowest return on each side (a
+// flat link away from the road return before it) became ground, where no cluster test can see
+// it move. ground_reject_feet leaves such feet to their objects. (Flat tops, a roof seen from
+// above by a ground ring, are a flat surface either way: not counted here.)
+std::pair<int, int> GroundCells(bool reject_feet, int* object_cells) {
+  p3::lidar::test::Scene scene;
+  scene.ground_z = kGroundZ;
+  scene.boxes = {{{8, -1, kGroundZ}, {12.5, 1, kGroundZ + 1.5}},    // a car ahead
+                 {{-6, 3, kGroundZ}, {-1.5, 5, kGroundZ + 1.5}},    // a car beside
+                 {{-20, -9, kGroundZ}, {20, -8, kGroundZ + 6}}};    // a wall
+  std::vector<int32_t> truth;
+  const RangeImage img = Cast(scene, Eigen::Vector3d::Zero(), &truth);
+  p3::lidar::LidarParams params;
+  params.ground_reject_feet = reject_feet;
+  ScanCounters counters;
+  const std::vector<int32_t> labels = p3::lidar::SegmentGround(img, params, &counters);
+  int on_objects = 0, on_road = 0;
+  *object_cells = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const bool top = truth[i] >= kLead && std::abs(img.xyz[i].z() - (kGroundZ + 1.5)) < 1e-3;
+    const bool object = truth[i] >= kLead && !top;
+    *object_cells += object;
+    on_objects += object && labels[i] == p3::lidar::kLabelGround;
+    on_road += truth[i] == p3::lidar::kLabelGround && labels[i] == p3::lidar::kLabelGround;
+  }
+  return {on_objects, on_road};
+}
+
+TEST(GroundSegmentation, FeetOfCarsAndWallsAreNotGround) {
+  int object_cells = 0;
+  const auto [objects_before, road_before] = GroundCells(false, &object_cells);
+  const auto [objects_after, road_after] = GroundCells(true, &object_cells);
+  ASSERT_GT(object_cells, 500);
+  std::printf("object side cells %d: ground before %d after %d; road ground %d -> %d\n", object_cells,
+              objects_before, objects_after, road_before, road_after);
+  EXPECT_GT(objects_before, 20);  // the defect, in this scene
+  EXPECT_EQ(objects_after, 0);
+  EXPECT_GT(road_after, 0.95 * road_before);
 }
 
 }  // namespace

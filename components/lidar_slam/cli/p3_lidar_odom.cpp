@@ -95,7 +95,8 @@ std::map<std::string, int*> SettableInt(p3::lidar::LidarParams* p) {
 }
 
 std::map<std::string, bool*> SettableBool(p3::lidar::LidarParams* p) {
-  return {{"dynamic.set_aside_at_start", &p->dynamic.set_aside_at_start},
+  return {{"ground_reject_feet", &p->ground_reject_feet},
+          {"dynamic.set_aside_at_start", &p->dynamic.set_aside_at_start},
           {"dynamic.require_static_evidence", &p->dynamic.require_static_evidence}};
 }
 

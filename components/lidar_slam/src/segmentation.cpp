@@ -19,14 +19,23 @@ std::vector<int32_t> SegmentGround(const RangeImage& img, const LidarParams& p, 
       ground_rows = r + 1;
   const float tan_slope = static_cast<float>(std::tan(p.ground_max_slope_deg * M_PI / 180.0));
   const float tan2 = tan_slope * tan_slope;
+  // Link r -> r + 1 of a column: 1 flat, -1 steep, 0 a missing return.
+  auto link = [&](int col, int r) {
+    const int lo = img.idx(r, col), up = img.idx(r + 1, col);
+    if (img.range[lo] < 0 || img.range[up] < 0) return 0;
+    const Eigen::Vector3f d = img.xyz[up] - img.xyz[lo];
+    // |atan2(dz, horizontal)| <= max slope, without the atan2.
+    return d.z() * d.z() <= tan2 * (d.x() * d.x() + d.y() * d.y()) ? 1 : -1;
+  };
   for (int col = 0; col < img.cols; ++col) {
     for (int r = 0; r + 1 < ground_rows; ++r) {
-      const int lo = img.idx(r, col), up = img.idx(r + 1, col);
-      if (img.range[lo] < 0 || img.range[up] < 0) continue;
-      const Eigen::Vector3f d = img.xyz[up] - img.xyz[lo];
-      // |atan2(dz, horizontal)| <= max slope, without the atan2.
-      if (d.z() * d.z() <= tan2 * (d.x() * d.x() + d.y() * d.y()))
-        labels[lo] = labels[up] = kLabelGround;
+      if (link(col, r) != 1) continue;
+      if (!p.ground_reject_feet) {
+        labels[img.idx(r, col)] = labels[img.idx(r + 1, col)] = kLabelGround;
+        continue;
+      }
+      if (r == 0 || link(col, r - 1) != -1) labels[img.idx(r, col)] = kLabelGround;
+      if (r + 2 >= img.rows || link(col, r + 1) != -1) labels[img.idx(r + 1, col)] = kLabelGround;
     }
   }
   for (int32_t l : labels) c->ground_points += (l == kLabelGround);

@@ -91,6 +91,10 @@ struct LidarParams {
   // Ground: rings below this nominal elevation are searched (LeGO-LOAM groundScanInd).
   double ground_max_elev_deg = -1.0;
   double ground_max_slope_deg = 10.0;
+  // A point is ground only when none of its links to the rings below and above it is steep
+  // (LeGO-LOAM labels both ends of every flat link, so the lowest return on a car's or a
+  // wall's side, a flat link away from the road point before it, became ground).
+  bool ground_reject_feet = false;
   // Clusters (LeGO-LOAM segmentTheta / 30-point rule / 5 points over 3 rings).
   double segment_theta_deg = 60.0;
   int min_cluster_points = 30, min_cluster_points_multi_ring = 5, min_cluster_rings = 3;
