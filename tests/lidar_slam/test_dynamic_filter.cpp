@@ -142,9 +142,9 @@ TEST(DynamicFilter, StaticEvidenceSetsAsideTheCarDrivingAlongAndKeepsTheParkedOn
 std::pair<int, int> GroundCells(bool reject_feet, int* object_cells) {
   p3::lidar::test::Scene scene;
   scene.ground_z = kGroundZ;
-  scene.boxes = {{{8, -1, kGroundZ}, {12.5, 1, kGroundZ + 1.5}},    // a car ahead
-                 {{-6, 3, kGroundZ}, {-1.5, 5, kGroundZ + 1.5}},    // a car beside
-                 {{-20, -9, kGroundZ}, {20, -8, kGroundZ + 6}}};    // a wall
+  scene.boxes = {{{8, -1, kGroundZ}, {12.5, 1, kGroundZ + 1.5}},  // a car ahead
+                 {{-6, 3, kGroundZ}, {-1.5, 5, kGroundZ + 1.5}},  // a car beside
+                 {{-20, -9, kGroundZ}, {20, -8, kGroundZ + 6}}};  // a wall
   std::vector<int32_t> truth;
   const RangeImage img = Cast(scene, Eigen::Vector3d::Zero(), &truth);
   p3::lidar::LidarParams params;
@@ -168,8 +168,8 @@ TEST(GroundSegmentation, FeetOfCarsAndWallsAreNotGround) {
   const auto [objects_before, road_before] = GroundCells(false, &object_cells);
   const auto [objects_after, road_after] = GroundCells(true, &object_cells);
   ASSERT_GT(object_cells, 500);
-  std::printf("object side cells %d: ground before %d after %d; road ground %d -> %d\n", object_cells,
-              objects_before, objects_after, road_before, road_after);
+  std::printf("object side cells %d: ground before %d after %d; road ground %d -> %d\n",
+              object_cells, objects_before, objects_after, road_before, road_after);
   EXPECT_GT(objects_before, 20);  // the defect, in this scene
   EXPECT_EQ(objects_after, 0);
   EXPECT_GT(road_after, 0.95 * road_before);
