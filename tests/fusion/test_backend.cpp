@@ -4,6 +4,7 @@
 // is refused with a named counter without corrupting the state.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "synthetic.h"
@@ -238,6 +239,29 @@ TEST(FusionBackend, AveragesTheFixesWhileStandingBeforeInitialisation) {
   EXPECT_LT(err, 0.6 * err_raw);
   std::printf("standing: mean error %.2f m averaged, %.2f m fix by fix\n", err / (out.size() - 10),
               err_raw / (out.size() - 10));
+}
+
+// GNSS as weak as the u-blox broadcast PPP (15 m / 20 m per axis) next to the gauge anchor's
+// 1e10 of information: right after initialisation the information matrix is well conditioned
+// for double precision (1e12) and every epoch gets a positive-definite covariance, not zeros.
+TEST(FusionBackend, WeakGnssKeepsItsCovarianceAfterInitialisation) {
+  SyntheticSpec spec;
+  spec.duration_s = 60;
+  spec.gnss_sigma_h_m = 15;
+  spec.gnss_sigma_v_m = 20;
+  const SyntheticRun run = MakeRun(spec);
+  FusionEstimator est(Config(run));
+  const auto out = RunCausal(run, &est);
+  ASSERT_TRUE(est.initialized());
+  EXPECT_EQ(est.counters().count("covariance_singular"), 0u);
+  int fused = 0;
+  for (const auto& e : out) {
+    if (e.status != EpochStatus::kFused) continue;
+    ++fused;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(e.antenna_cov_enu_m2);
+    EXPECT_GT(es.eigenvalues().minCoeff(), 0.01) << "epoch " << e.t.Tow();
+  }
+  EXPECT_GT(fused, 40);
 }
 
 TEST(FusionBackend, BadInputIsCountedAndRefused) {

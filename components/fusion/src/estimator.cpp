@@ -631,6 +631,17 @@ EpochEstimate FusionEstimator::Estimate(int64_t id, const PoseGraph::Marginals& 
     e.cov_T_map_enu.bottomLeftCorner<3, 3>() = S.block<3, 3>(0, 3);
     e.cov_T_map_enu.bottomRightCorner<3, 3>() = S.block<3, 3>(0, 0);
     e.lever_arm_cov_m2 = S.block<3, 3>(12, 12);
+  } else if (has_last_estimate_) {
+    // No marginals (a singular information matrix): the previous epoch's covariances, never
+    // zeros, which would claim a perfectly known state (counted as covariance_singular).
+    e.antenna_cov_enu_m2 = last_estimate_.antenna_cov_enu_m2;
+    e.cov_enu_lidar = last_estimate_.cov_enu_lidar;
+    e.cov_T_map_enu = last_estimate_.cov_T_map_enu;
+    e.lever_arm_cov_m2 = last_estimate_.lever_arm_cov_m2;
+  } else if (ni.has_fix) {
+    e.antenna_cov_enu_m2 = ni.fix_cov_enu_m2;
+    e.cov_enu_lidar.topLeftCorner<3, 3>() = ni.fix_cov_enu_m2;
+    e.cov_enu_lidar.bottomRightCorner<3, 3>() = 10 * Eigen::Matrix3d::Identity();
   }
   e.antenna_ecef_m = enu_->ToEcef(e.antenna_enu_m);
   e.antenna_cov_ecef_m2 = enu_->CovToEcef(e.antenna_cov_enu_m2);

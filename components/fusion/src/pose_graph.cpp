@@ -454,7 +454,11 @@ PoseGraph::Marginals PoseGraph::ComputeMarginals() const {
   m.impl_->ldlt.compute(H);
   if (m.impl_->ldlt.info() != Eigen::Success) return m;
   const Eigen::VectorXd D = m.impl_->ldlt.vectorD();
-  m.ok_ = D.minCoeff() > 1e-12 * std::max(1.0, D.maxCoeff());
+  // Positive pivots with a condition below 1e14 (double precision keeps ~2 digits in the
+  // weakest direction). The gauge anchor alone has 1e10 of information (anchor_sigma_rad 1e-5):
+  // 1e-12 of it flagged GNSS-observed directions (pivots 6e-3..1e-2, a 60 s run just after
+  // initialisation) as singular, and those epochs went out with zero covariances.
+  m.ok_ = D.minCoeff() > 1e-14 * std::max(1.0, D.maxCoeff());
   return m;
 }
 
