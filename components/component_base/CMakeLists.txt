@@ -7,7 +7,7 @@ find_package(OpenSSL REQUIRED)
 p3_library(p3_component
   SOURCES src/log.cpp src/cli.cpp src/shutdown.cpp src/participant.cpp src/pubsub.cpp
           src/status.cpp src/convert.cpp src/topics.cpp src/pacing.cpp src/follow.cpp
-          src/guarded_type.cpp src/qos_check.cpp src/security.cpp
+          src/guarded_type.cpp src/qos_check.cpp src/security.cpp src/spdp_serial.cpp
   DEPS p3_msgs p3_core Eigen3::Eigen Threads::Threads yaml-cpp tinyxml2::tinyxml2
        OpenSSL::Crypto)
 # Fallback location of qos/ when the executable is not inside the source tree.

@@ -1,19 +1,27 @@
 // Unit tests of p3_component without network traffic: command line, logging levels, QoS file
 // lookup and consistency, stage timers, message conversions, topic table.
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fstream>
+#include <memory>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "p3/dds/cli.h"
 #include "p3/dds/convert.h"
 #include "p3/dds/participant.h"
 #include "p3/dds/qos_check.h"
+#include "p3/dds/spdp_serial.h"
 #include "p3/dds/status.h"
 #include "p3/dds/testing/child_process.h"
 #include "p3/dds/testing/sample_gen.h"
@@ -392,4 +400,77 @@ TEST(QosFiles, BadValuesRejectedNamingFileLineAndElement) {
     EXPECT_NE(std::string(e.what()).find("bad_qos_participant.xml:"), std::string::npos)
         << e.what();
   }
+}
+
+namespace {
+// An RTPS message: header, INFO_TS, then a DATA of writer `writer` (little endian).
+std::vector<uint8_t> RtpsWithData(uint32_t writer, uint8_t first_submessage = 0x09) {
+  std::vector<uint8_t> m = {'R', 'T', 'P', 'S', 2, 3, 1, 15};
+  m.resize(20, 0xab);                                 // GUID prefix
+  m.insert(m.end(), {first_submessage, 0x01, 8, 0});  // INFO_TS (or another), 8 bytes
+  m.resize(m.size() + 8, 0);
+  m.insert(m.end(), {0x15, 0x05, 24, 0, 0, 0, 16, 0});  // DATA, octetsToInlineQos 16
+  m.insert(m.end(), {0, 1, 0, 0xc7});                   // readerId
+  m.insert(m.end(),
+           {uint8_t(writer >> 24), uint8_t(writer >> 16), uint8_t(writer >> 8), uint8_t(writer)});
+  m.resize(m.size() + 12, 0);  // sequence number, 4 bytes of payload
+  return m;
+}
+}  // namespace
+
+TEST(SpdpSerial, FindsTheSpdpWriterData) {
+  const auto spdp = RtpsWithData(0x000100c2);
+  EXPECT_TRUE(p3::dds::HasSpdpData(spdp.data(), spdp.size()));
+  const auto sedp = RtpsWithData(0x000003c2);  // SEDP publications writer
+  EXPECT_FALSE(p3::dds::HasSpdpData(sedp.data(), sedp.size()));
+  const auto secured = RtpsWithData(0x000100c2, 0x33);  // behind an SRTPS_PREFIX
+  EXPECT_FALSE(p3::dds::HasSpdpData(secured.data(), secured.size()));
+  for (size_t n : {size_t{0}, size_t{19}, size_t{40}}) {  // truncated: no read past the end
+    EXPECT_FALSE(p3::dds::HasSpdpData(spdp.data(), n)) << n;
+  }
+  auto not_rtps = spdp;
+  not_rtps[0] = 'X';
+  EXPECT_FALSE(p3::dds::HasSpdpData(not_rtps.data(), not_rtps.size()));
+}
+
+TEST(SpdpSerial, WrapsUdpAndShmOnceAndTheParticipantWorks) {
+  namespace fdds = eprosima::fastdds::dds;
+  namespace frtps = eprosima::fastdds::rtps;
+  fdds::DomainParticipantQos qos;
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.push_back(std::make_shared<frtps::UDPv4TransportDescriptor>());
+  qos.transport().user_transports.push_back(
+      std::make_shared<frtps::SharedMemTransportDescriptor>());
+  EXPECT_EQ(p3::dds::SerializeSpdpReception(&qos), 2);
+  EXPECT_EQ(p3::dds::SerializeSpdpReception(&qos), 0);  // already wrapped
+  // Still recognised by kind (Fast DDS finds shared memory by its descriptor type).
+  EXPECT_NE(
+      dynamic_cast<frtps::UDPv4TransportDescriptor*>(qos.transport().user_transports[0].get()),
+      nullptr);
+  EXPECT_NE(
+      dynamic_cast<frtps::SharedMemTransportDescriptor*>(qos.transport().user_transports[1].get()),
+      nullptr);
+  // Two participants of this process on the wrapped transports discover each other (their SPDP
+  // goes through the wrapper: the count grows).
+  auto* f = fdds::DomainParticipantFactory::get_instance();
+  const uint64_t before = p3::dds::SpdpSerializedCount();
+  qos.transport().user_transports.resize(1);  // UDP only, on lo, discovery by unicast
+  auto udp = std::dynamic_pointer_cast<frtps::UDPv4TransportDescriptor>(
+      qos.transport().user_transports[0]);
+  ASSERT_NE(udp, nullptr);
+  udp->interfaceWhiteList.push_back("127.0.0.1");
+  eprosima::fastrtps::rtps::Locator_t peer;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
+  qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+  qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = {0, 100000000};
+  fdds::DomainParticipant* a = f->create_participant(118, qos);
+  fdds::DomainParticipant* b = f->create_participant(118, qos);
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  for (int i = 0; i < 50 && p3::dds::SpdpSerializedCount() == before; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_GT(p3::dds::SpdpSerializedCount(), before);
+  f->delete_participant(b);
+  f->delete_participant(a);
 }

@@ -22,6 +22,7 @@
 #include "p3/dds/pubsub.h"
 #include "p3/dds/qos_check.h"
 #include "p3/dds/security.h"
+#include "p3/dds/spdp_serial.h"
 
 namespace p3::dds {
 
@@ -220,6 +221,15 @@ void ApplySecurity(const std::string& identity, fdds::DomainParticipantQos* qos)
     props.emplace_back(prop.first, prop.second);
   }
   P3_DEBUG("DDS-Security: identity %s from %s", identity.c_str(), dir);
+  // Fast DDS 2.9's discovery race under security (spdp_serial.h); P3_SPDP_SERIAL=0 turns the
+  // workaround off (to measure it).
+  const char* serial = std::getenv("P3_SPDP_SERIAL");
+  if (serial && std::string(serial) == "0") {
+    P3_INFO("DDS-Security: SPDP reception not serialized (P3_SPDP_SERIAL=0)");
+    return;
+  }
+  const int wrapped = SerializeSpdpReception(qos);
+  P3_DEBUG("DDS-Security: SPDP reception serialized on %d transport(s)", wrapped);
 }
 }  // namespace
 

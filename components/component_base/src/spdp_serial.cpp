@@ -1,0 +1,112 @@
+#include "p3/dds/spdp_serial.h"
+
+#include <fastdds/rtps/transport/ChainingTransport.h>
+#include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <atomic>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <memory>
+#include <mutex>
+
+namespace p3::dds {
+namespace {
+
+namespace frtps = eprosima::fastdds::rtps;
+using eprosima::fastrtps::rtps::Locator_t;
+using eprosima::fastrtps::rtps::octet;
+
+std::recursive_mutex g_spdp_mutex;  // recursive: a nested receive on one thread cannot deadlock
+std::atomic<uint64_t> g_spdp_serialized{0};
+
+// ChainingTransportDescriptor is abstract; the wrapper is built from it, never through it.
+struct ChainDescriptor : frtps::ChainingTransportDescriptor {
+  using ChainingTransportDescriptor::ChainingTransportDescriptor;
+  frtps::TransportInterface* create_transport() const override { return nullptr; }
+};
+
+// Passes everything through; only the reception of SPDP datagrams takes the mutex.
+class SpdpSerialTransport : public frtps::ChainingTransport {
+ public:
+  explicit SpdpSerialTransport(const frtps::ChainingTransportDescriptor& d)
+      : ChainingTransport(d) {}
+  frtps::TransportDescriptorInterface* get_configuration() override {
+    return low_level_transport_->get_configuration();
+  }
+  bool send(eprosima::fastrtps::rtps::SenderResource* low, const octet* buf, uint32_t size,
+            frtps::LocatorsIterator* begin, frtps::LocatorsIterator* end,
+            const std::chrono::steady_clock::time_point& timeout) override {
+    return low->send(buf, size, begin, end, timeout);
+  }
+  void receive(frtps::TransportReceiverInterface* next, const octet* buf, uint32_t size,
+               const Locator_t& local, const Locator_t& remote) override {
+    if (!HasSpdpData(buf, size)) {
+      next->OnDataReceived(buf, size, local, remote);
+      return;
+    }
+    std::lock_guard<std::recursive_mutex> lock(g_spdp_mutex);
+    ++g_spdp_serialized;
+    next->OnDataReceived(buf, size, local, remote);
+  }
+};
+
+// A descriptor of the wrapped kind (Fast DDS recognises shared memory by its descriptor type)
+// whose transport is the serializing wrapper around a transport made from a plain copy.
+template <class Base>
+struct SpdpSerialDescriptor : Base {
+  explicit SpdpSerialDescriptor(const Base& base) : Base(base) {}
+  frtps::TransportInterface* create_transport() const override {
+    const ChainDescriptor chain(std::make_shared<Base>(static_cast<const Base&>(*this)));
+    return new SpdpSerialTransport(chain);
+  }
+};
+
+template <class Base>
+bool Wrap(std::shared_ptr<frtps::TransportDescriptorInterface>* d) {
+  if (dynamic_cast<const SpdpSerialDescriptor<Base>*>(d->get())) return false;  // done already
+  const auto* base = dynamic_cast<const Base*>(d->get());
+  if (!base) return false;
+  *d = std::make_shared<SpdpSerialDescriptor<Base>>(*base);
+  return true;
+}
+
+}  // namespace
+
+bool HasSpdpData(const uint8_t* msg, size_t size) {
+  constexpr size_t kHeader = 20;  // "RTPS", version, vendor, GUID prefix
+  if (size < kHeader || msg[0] != 'R' || msg[1] != 'T' || msg[2] != 'P' || msg[3] != 'S') {
+    return false;
+  }
+  size_t i = kHeader;
+  while (i + 4 <= size) {
+    const uint8_t id = msg[i];
+    const bool little = msg[i + 1] & 1;
+    const size_t len = little ? msg[i + 2] | (msg[i + 3] << 8) : (msg[i + 2] << 8) | msg[i + 3];
+    const size_t body = i + 4;
+    if (id == 0x33) return false;  // SRTPS_PREFIX: protected, never a first discovery
+    // DATA (0x15) / DATA_FRAG (0x16): extraFlags, octetsToInlineQos, readerId, writerId.
+    if ((id == 0x15 || id == 0x16) && body + 12 <= size && msg[body + 8] == 0x00 &&
+        msg[body + 9] == 0x01 && msg[body + 10] == 0x00 && msg[body + 11] == 0xc2) {
+      return true;
+    }
+    if (len == 0) break;  // the last submessage runs to the end of the message
+    i = body + len;
+  }
+  return false;
+}
+
+uint64_t SpdpSerializedCount() { return g_spdp_serialized.load(); }
+
+int SerializeSpdpReception(eprosima::fastdds::dds::DomainParticipantQos* qos) {
+  int wrapped = 0;
+  for (auto& d : qos->transport().user_transports) {
+    if (Wrap<frtps::UDPv4TransportDescriptor>(&d) ||
+        Wrap<frtps::SharedMemTransportDescriptor>(&d)) {
+      ++wrapped;
+    }
+  }
+  return wrapped;
+}
+
+}  // namespace p3::dds
