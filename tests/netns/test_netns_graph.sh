@@ -3,8 +3,9 @@
 # launch_scripts/netns_graph.sh (sensors + recorder, SLAM, GNSS + fusion; veth pairs to a
 # bridge; UDP only), urban-canyon-small (azimuth step 0.17 deg: 1.47 MB sweeps) for
 # P3_NETNS_DURATION s (default 12) in real time (10 Hz, reliable keep-all clouds), once with
-# multicast discovery and once through a Fast DDS Discovery Server on hosts that cannot
-# multicast.
+# multicast discovery, once through a Fast DDS Discovery Server on hosts that cannot
+# multicast, and once with multicast and DDS-Security (every participant authenticated and
+# encrypted, a PKI made for the run: the Fast DDS 2.9.1 discovery race of spdp_serial.h).
 # Asserts per run: every process exited cleanly; every cloud the source published was
 # recorded on its host and received by the SLAM node on the other one (0 lost, 0 sequence
 # gaps, 0 dropped in every ComponentStatus, 0 failed writes), one pose per cloud; every GNSS
@@ -50,10 +51,15 @@ grep -q 'azimuth_resolution_deg: 0.17$' "$scenario" ||
   { echo "FAIL: urban-canyon-small.yaml has no 'azimuth_resolution_deg: 0.2' line to change" >&2
     exit 1; }
 domain=196
-for mode in multicast server; do
+run=0
+for mode in multicast server secure; do
   t0=$(date +%s.%N)
-  if ! P3_BIN="$bin" "$script" --out "$out/$mode" --discovery "$mode" --scenario "$scenario" \
-    --duration "$duration" --domain "$domain" --tag "t$$${mode:0:1}" --timeout 80 >"$out/$mode.log" 2>&1; then
+  run=$((run + 1))
+  discovery=$mode extra=()
+  [ "$mode" = secure ] && discovery=multicast extra=(--secure "$out/pki")
+  if ! P3_BIN="$bin" "$script" --out "$out/$mode" --discovery "$discovery" "${extra[@]}" \
+    --scenario "$scenario" \
+    --duration "$duration" --domain "$domain" --tag "t$$$run" --timeout 80 >"$out/$mode.log" 2>&1; then
     cat "$out/$mode.log" >&2
     for f in "$out/$mode"/logs/*.log; do
       echo "--- $f" >&2
@@ -89,10 +95,11 @@ for mode in multicast server; do
   done
   awk -v m="$(get cloud_mb_mean)" 'BEGIN {exit !(m >= 1.4)}' ||
     fail "clouds of $(get cloud_mb_mean) MB, expected >= 1.4 MB"
-  if [ "$mode" = multicast ]; then gt multicast_out 0; else eq multicast_out 0; fi
+  if [ "$mode" = server ]; then eq multicast_out 0; else gt multicast_out 0; fi
+  [ "$mode" != secure ] || [ "$(get secure)" = yes ] || fail "secure = '$(get secure)', expected yes"
 done
 for ns in $(ip netns list | awk '{print $1}'); do
   [[ "$ns" == p3-t$$* ]] && { mode=cleanup; fail "namespace $ns left behind"; }
 done
 ((failed == 0)) || exit 1
-echo "OK: both discovery modes, nothing lost across the namespaces"
+echo "OK: both discovery modes and DDS-Security, nothing lost across the namespaces"
