@@ -288,7 +288,11 @@ TEST(SimSourceDds, RateFactorPacesTheSweeps) {
   Received rx;
   Readers readers(part, &rx);
   // 1.5 s of data at half speed: the 15 sweeps span 1.4 s of data, 2.8 s of wall time.
-  std::vector<std::string> args = SourceArgs(181, {"--rate", "0.5", "--wait-readers", "1"});
+  // The source stays 3 s after the last sweep: on a loaded machine its end-of-run wait for
+  // acknowledgements can expire before the repairs of the last 1.25 MB sweeps are through
+  // (seen once in a full ctest -j2 run: fewer than 15 clouds).
+  std::vector<std::string> args =
+      SourceArgs(181, {"--rate", "0.5", "--wait-readers", "1", "--linger", "3"});
   args[7] = "1.5";  // --duration
   ChildProcess source(args);
   EXPECT_EQ(source.Wait(60), 0) << source.output();
@@ -297,7 +301,8 @@ TEST(SimSourceDds, RateFactorPacesTheSweeps) {
         std::lock_guard<std::mutex> lock(rx.mutex);
         return rx.cloud_arrival.size() >= 15;
       },
-      5));
+      10))
+      << rx.cloud_arrival.size() << " clouds";
   std::lock_guard<std::mutex> lock(rx.mutex);
   const double span =
       std::chrono::duration<double>(rx.cloud_arrival.back() - rx.cloud_arrival.front()).count();
