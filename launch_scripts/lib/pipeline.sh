@@ -162,8 +162,13 @@ p3_pipeline() {
   domain="${domain:-$(((RANDOM % 30) + 200))}"
   # Batch: every process on this host, shared memory only with whole (unfragmented) 1.4 MB
   # clouds (participant_shm); live: shared memory + UDP (remote viewers, the Cyclone peer).
+  # DDS-Security: UDP only (secured participants drop shared memory, the workaround of the
+  # Fast DDS 2.9 discovery race in components/component_base/include/p3/dds/spdp_serial.h).
   local participant="${P3_PARTICIPANT:-}"
-  [ -z "$participant" ] && [ "$mode" = batch ] && participant=participant_shm
+  if [ -z "$participant" ] && [ "$mode" = batch ]; then
+    participant=participant_shm
+    [ -n "$secure" ] && participant=participant_udp
+  fi
   P3P_DDS=(--domain "$domain" --log-level info)
   [ -n "$participant" ] && P3P_DDS+=(--profile "$participant")
   if [ -n "$secure" ]; then

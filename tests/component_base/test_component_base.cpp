@@ -433,7 +433,7 @@ TEST(SpdpSerial, FindsTheSpdpWriterData) {
   EXPECT_FALSE(p3::dds::HasSpdpData(not_rtps.data(), not_rtps.size()));
 }
 
-TEST(SpdpSerial, WrapsUdpAndShmOnceAndTheParticipantWorks) {
+TEST(SpdpSerial, WrapsUdpOnceDropsShmAndTheParticipantWorks) {
   namespace fdds = eprosima::fastdds::dds;
   namespace frtps = eprosima::fastdds::rtps;
   fdds::DomainParticipantQos qos;
@@ -441,14 +441,15 @@ TEST(SpdpSerial, WrapsUdpAndShmOnceAndTheParticipantWorks) {
   qos.transport().user_transports.push_back(std::make_shared<frtps::UDPv4TransportDescriptor>());
   qos.transport().user_transports.push_back(
       std::make_shared<frtps::SharedMemTransportDescriptor>());
-  EXPECT_EQ(p3::dds::SerializeSpdpReception(&qos), 2);
-  EXPECT_EQ(p3::dds::SerializeSpdpReception(&qos), 0);  // already wrapped
-  // Still recognised by kind (Fast DDS finds shared memory by its descriptor type).
+  int shm_removed = 0;
+  EXPECT_EQ(p3::dds::SerializeSpdpReception(&qos, &shm_removed), 1);
+  EXPECT_EQ(shm_removed, 1);
+  EXPECT_EQ(p3::dds::SerializeSpdpReception(&qos, &shm_removed), 0);  // already wrapped
+  EXPECT_EQ(shm_removed, 0);
+  ASSERT_EQ(qos.transport().user_transports.size(), 1u);
+  // Still recognised by kind.
   EXPECT_NE(
       dynamic_cast<frtps::UDPv4TransportDescriptor*>(qos.transport().user_transports[0].get()),
-      nullptr);
-  EXPECT_NE(
-      dynamic_cast<frtps::SharedMemTransportDescriptor*>(qos.transport().user_transports[1].get()),
       nullptr);
   // Two participants of this process on the wrapped transports discover each other (their SPDP
   // goes through the wrapper: the count grows).

@@ -228,7 +228,19 @@ void ApplySecurity(const std::string& identity, fdds::DomainParticipantQos* qos)
     P3_INFO("DDS-Security: SPDP reception not serialized (P3_SPDP_SERIAL=0)");
     return;
   }
-  const int wrapped = SerializeSpdpReception(qos);
+  int shm_removed = 0;
+  const int wrapped = SerializeSpdpReception(qos, &shm_removed);
+  if (shm_removed > 0 && !qos->transport().use_builtin_transports &&
+      qos->transport().user_transports.empty()) {
+    throw std::runtime_error(
+        "DDS-Security needs a UDP transport: secured participants drop shared memory (Fast DDS "
+        "2.9 discovery race, p3/dds/spdp_serial.h); use a profile with UDP, e.g. "
+        "participant_udp");
+  }
+  if (shm_removed > 0) {
+    P3_INFO(
+        "DDS-Security: shared memory off, UDP only (Fast DDS 2.9 discovery race, spdp_serial.h)");
+  }
   P3_DEBUG("DDS-Security: SPDP reception serialized on %d transport(s)", wrapped);
 }
 }  // namespace

@@ -5,6 +5,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <memory>
@@ -98,14 +99,20 @@ bool HasSpdpData(const uint8_t* msg, size_t size) {
 
 uint64_t SpdpSerializedCount() { return g_spdp_serialized.load(); }
 
-int SerializeSpdpReception(eprosima::fastdds::dds::DomainParticipantQos* qos) {
+int SerializeSpdpReception(eprosima::fastdds::dds::DomainParticipantQos* qos, int* shm_removed) {
+  auto& transports = qos->transport().user_transports;
+  // Shared memory cannot be wrapped (measured: a wrapped SHM transport made 59 of 60 secured
+  // joins miss the 8 s deadline) and would be a receive thread outside the mutex: removed.
+  const size_t before = transports.size();
+  transports.erase(std::remove_if(transports.begin(), transports.end(),
+                                  [](const auto& d) {
+                                    return dynamic_cast<const frtps::SharedMemTransportDescriptor*>(
+                                               d.get()) != nullptr;
+                                  }),
+                   transports.end());
+  if (shm_removed) *shm_removed = static_cast<int>(before - transports.size());
   int wrapped = 0;
-  for (auto& d : qos->transport().user_transports) {
-    if (Wrap<frtps::UDPv4TransportDescriptor>(&d) ||
-        Wrap<frtps::SharedMemTransportDescriptor>(&d)) {
-      ++wrapped;
-    }
-  }
+  for (auto& d : transports) wrapped += Wrap<frtps::UDPv4TransportDescriptor>(&d) ? 1 : 0;
   return wrapped;
 }
 

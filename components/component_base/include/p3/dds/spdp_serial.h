@@ -16,12 +16,15 @@ namespace p3::dds {
 // of the two is then never matched with this participant's handshake endpoints: no handshake,
 // no data between them, for good, and nothing logged (issue 13, secured multi-namespace runs).
 //
-// SerializeSpdpReception wraps every UDPv4 and shared-memory transport of `qos` so that the
-// processing of a received datagram holding an SPDP DATA (writer 0x000100c2) runs under one
-// process-wide mutex: the discoveries, hence those temporaries, are used by one thread at a
-// time. Other datagrams (SEDP, handshakes, user data) are not serialized. Returns the number
-// of transports wrapped (0 with the builtin transports, which are left as they are).
-int SerializeSpdpReception(eprosima::fastdds::dds::DomainParticipantQos* qos);
+// SerializeSpdpReception wraps every UDPv4 transport of `qos` so that the processing of a
+// received datagram holding an SPDP DATA (writer 0x000100c2) runs under one process-wide
+// mutex: the discoveries, hence those temporaries, are used by one thread at a time. Other
+// datagrams (SEDP, handshakes, user data) are not serialized. Shared-memory transports are
+// removed (*shm_removed says how many): wrapped, Fast DDS 2.9's SHM transport made secured
+// joins miss their deadline, and unwrapped it would receive SPDP outside the mutex. Returns
+// the number of transports wrapped (0 with the builtin transports, left as they are).
+int SerializeSpdpReception(eprosima::fastdds::dds::DomainParticipantQos* qos,
+                           int* shm_removed = nullptr);
 
 // True when the RTPS message holds a DATA or DATA_FRAG of the SPDP participant writer.
 bool HasSpdpData(const uint8_t* msg, size_t size);
