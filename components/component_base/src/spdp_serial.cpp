@@ -52,23 +52,23 @@ class SpdpSerialTransport : public frtps::ChainingTransport {
   }
 };
 
-// A descriptor of the wrapped kind (Fast DDS recognises shared memory by its descriptor type)
-// whose transport is the serializing wrapper around a transport made from a plain copy.
-template <class Base>
-struct SpdpSerialDescriptor : Base {
-  explicit SpdpSerialDescriptor(const Base& base) : Base(base) {}
+// A UDPv4 descriptor (Fast DDS still sees the kind) whose transport is the serializing
+// wrapper around a transport made from a plain copy.
+struct SpdpSerialUdpDescriptor : frtps::UDPv4TransportDescriptor {
+  explicit SpdpSerialUdpDescriptor(const frtps::UDPv4TransportDescriptor& base)
+      : UDPv4TransportDescriptor(base) {}
   frtps::TransportInterface* create_transport() const override {
-    const ChainDescriptor chain(std::make_shared<Base>(static_cast<const Base&>(*this)));
+    const ChainDescriptor chain(std::make_shared<frtps::UDPv4TransportDescriptor>(
+        static_cast<const frtps::UDPv4TransportDescriptor&>(*this)));
     return new SpdpSerialTransport(chain);
   }
 };
 
-template <class Base>
-bool Wrap(std::shared_ptr<frtps::TransportDescriptorInterface>* d) {
-  if (dynamic_cast<const SpdpSerialDescriptor<Base>*>(d->get())) return false;  // done already
-  const auto* base = dynamic_cast<const Base*>(d->get());
-  if (!base) return false;
-  *d = std::make_shared<SpdpSerialDescriptor<Base>>(*base);
+bool WrapUdp(std::shared_ptr<frtps::TransportDescriptorInterface>* d) {
+  if (dynamic_cast<const SpdpSerialUdpDescriptor*>(d->get())) return false;  // done already
+  const auto* udp = dynamic_cast<const frtps::UDPv4TransportDescriptor*>(d->get());
+  if (!udp) return false;
+  *d = std::make_shared<SpdpSerialUdpDescriptor>(*udp);
   return true;
 }
 
@@ -112,7 +112,7 @@ int SerializeSpdpReception(eprosima::fastdds::dds::DomainParticipantQos* qos, in
                    transports.end());
   if (shm_removed) *shm_removed = static_cast<int>(before - transports.size());
   int wrapped = 0;
-  for (auto& d : transports) wrapped += Wrap<frtps::UDPv4TransportDescriptor>(&d) ? 1 : 0;
+  for (auto& d : transports) wrapped += WrapUdp(&d) ? 1 : 0;
   return wrapped;
 }
 

@@ -19,23 +19,27 @@ std::vector<int32_t> SegmentGround(const RangeImage& img, const LidarParams& p, 
       ground_rows = r + 1;
   const float tan_slope = static_cast<float>(std::tan(p.ground_max_slope_deg * M_PI / 180.0));
   const float tan2 = tan_slope * tan_slope;
-  // Link r -> r + 1 of a column: 1 flat, -1 steep, 0 a missing return.
-  auto link = [&](int col, int r) {
-    const int lo = img.idx(r, col), up = img.idx(r + 1, col);
-    if (img.range[lo] < 0 || img.range[up] < 0) return 0;
-    const Eigen::Vector3f d = img.xyz[up] - img.xyz[lo];
-    // |atan2(dz, horizontal)| <= max slope, without the atan2.
-    return d.z() * d.z() <= tan2 * (d.x() * d.x() + d.y() * d.y()) ? 1 : -1;
-  };
+  // Links r -> r + 1 of a column: 1 flat, -1 steep, 0 a missing return; one past the ground
+  // rows too (the top ground row's link upwards, for ground_reject_feet).
+  const int num_links = std::min(ground_rows, img.rows - 1);
+  std::vector<int8_t> link(std::max(num_links, 0));
   for (int col = 0; col < img.cols; ++col) {
-    for (int r = 0; r + 1 < ground_rows; ++r) {
-      if (link(col, r) != 1) continue;
-      if (!p.ground_reject_feet) {
-        labels[img.idx(r, col)] = labels[img.idx(r + 1, col)] = kLabelGround;
+    for (int r = 0; r < num_links; ++r) {
+      const int lo = img.idx(r, col), up = img.idx(r + 1, col);
+      if (img.range[lo] < 0 || img.range[up] < 0) {
+        link[r] = 0;
         continue;
       }
-      if (r == 0 || link(col, r - 1) != -1) labels[img.idx(r, col)] = kLabelGround;
-      if (r + 2 >= img.rows || link(col, r + 1) != -1) labels[img.idx(r + 1, col)] = kLabelGround;
+      const Eigen::Vector3f d = img.xyz[up] - img.xyz[lo];
+      // |atan2(dz, horizontal)| <= max slope, without the atan2.
+      link[r] = d.z() * d.z() <= tan2 * (d.x() * d.x() + d.y() * d.y()) ? 1 : -1;
+    }
+    for (int r = 0; r + 1 < ground_rows; ++r) {
+      if (link[r] != 1) continue;
+      const bool lo_foot = p.ground_reject_feet && r > 0 && link[r - 1] == -1;
+      const bool up_foot = p.ground_reject_feet && r + 1 < num_links && link[r + 1] == -1;
+      if (!lo_foot) labels[img.idx(r, col)] = kLabelGround;
+      if (!up_foot) labels[img.idx(r + 1, col)] = kLabelGround;
     }
   }
   for (int32_t l : labels) c->ground_points += (l == kLabelGround);
