@@ -8,6 +8,7 @@
 
 #include "p3/lidar/covariance.h"
 #include "p3/lidar/odometry.h"
+#include "p3/lidar/preprocess.h"
 #include "sim_scene.h"
 
 namespace p3::lidar {
@@ -121,6 +122,56 @@ LidarScan GoodScan(core::GpsTime stamp, double x) {
   std::mt19937 rng(3);
   return test::CastScan(
       test::StreetScene(), lidar, [&](double) { return TruthWorld(x / 8.0); }, stamp, &rng);
+}
+
+// A 32-ring sweep without per-point times, in firing order (every column fires the rings in
+// turn), spinning clockwise from azimuth 0, whose rings 24-31 (open sky above the horizon) see
+// something only at 40-45% and 80-95% of the sweep: their times must still be the firing
+// times. Timed from each ring's own first return they were 0.04 s early, and the last sector
+// became a period early (-0.01 s instead of 0.09 s: the deskew then moves those returns by a
+// whole sweep's motion, 1.2 m at 12 m/s).
+LidarScan FiringOrderSweepWithGaps(double period_s, int cols) {
+  LidarScan scan;
+  scan.scan_period_s = period_s;
+  for (int c = 0; c < cols; ++c) {
+    const double frac = (c + 0.5) / cols, az = -2 * M_PI * frac;  // clockwise from 0
+    for (int r = 0; r < 32; ++r) {
+      const bool sky = r >= 24 && !((frac > 0.40 && frac < 0.45) || (frac > 0.80 && frac < 0.95));
+      if (sky) continue;
+      const double el = (-30.67 + 1.3333 * r) * M_PI / 180, range = 12.0 + 3 * std::sin(5 * az);
+      PointXYZIRT q;
+      q.x = static_cast<float>(range * std::cos(el) * std::cos(az));
+      q.y = static_cast<float>(range * std::cos(el) * std::sin(az));
+      q.z = static_cast<float>(range * std::sin(el));
+      scan.points.push_back(q);
+    }
+  }
+  return scan;
+}
+
+TEST(AzimuthTime, FiringOrderRingsWithGapsKeepTheirFiringTimes) {
+  const double period = 0.1;
+  const LidarScan scan = FiringOrderSweepWithGaps(period, 1800);
+  LidarParams p;
+  ScanCounters c;
+  const RangeImage img = ProjectScan(scan, p, &c);
+  ASSERT_EQ(img.rows, 32);
+  int tested = 0, upper = 0;
+  double worst_s = 0;
+  for (int r = 0; r < img.rows; ++r)
+    for (int col = 0; col < img.cols; ++col) {
+      const int k = img.idx(r, col);
+      if (img.range[k] < 0) continue;
+      const double az = std::atan2(img.xyz[k].y(), img.xyz[k].x());
+      double frac = -az / (2 * M_PI);
+      if (frac < 0) frac += 1;
+      worst_s = std::max(worst_s, std::fabs(img.time_s[k] - frac * period));
+      ++tested;
+      upper += r >= 24;
+    }
+  EXPECT_GT(tested, 40000);
+  EXPECT_GT(upper, 2000);
+  EXPECT_LT(worst_s, 1e-4);  // a column is 5.6e-5 s
 }
 
 TEST(BadInput, ClearStatusAndNoCrash) {

@@ -85,6 +85,10 @@ std::map<std::string, double*> Settable(p3::lidar::LidarParams* p) {
           {"degenerate_sigma_m", &p->degenerate_sigma_m},
           {"degenerate_sigma_rad", &p->degenerate_sigma_rad},
           {"prior_gate_chi2", &p->prior_gate_chi2},
+          {"max_corr_dist_m", &p->max_corr_dist_m},
+          {"odom_max_corr_dist_m", &p->odom_max_corr_dist_m},
+          {"huber_delta_m", &p->huber_delta_m},
+          {"max_residual_m", &p->max_residual_m},
           {"first_step_search_m", &p->first_step_search_m}};
 }
 std::map<std::string, int*> SettableInt(p3::lidar::LidarParams* p) {

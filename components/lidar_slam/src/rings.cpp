@@ -281,9 +281,15 @@ RingAssignment AssignRingsImpl(const LidarScan& scan, const LidarParams& p, cons
   return a;
 }
 
-// Per-point time of a spinning LiDAR from its azimuth (LOAM scanRegistration's startOri /
-// halfPassed): per ring, the angle swept since that ring's first return (in cloud order),
-// in the spin direction found from the order of the returns, as a fraction of the period.
+// Per-point time of a spinning LiDAR from its azimuth, as a fraction of the period from the
+// sweep's start, in the spin direction found from the order of the returns.
+// A cloud in firing order (consecutive returns change ring, as every column fires the rings in
+// turn) has one start for all rings, the first return's azimuth (LOAM scanRegistration's
+// startOri), and its cloud index stands in for time to resolve the wrap: of f, f - 1, f + 1 the
+// one closest to the index fraction. A ring that sees nothing at the start (open sky) or has a
+// long gap keeps its true times that way. A cloud ordered ring by ring (KITTI) has no such
+// index: each ring is timed from its own first return, points past the start again (overlap)
+// or just before the first return folded per ring.
 void AzimuthTimes(const LidarScan& scan, const Polar& pol, const RingAssignment& a, double period_s,
                   std::vector<float>* times) {
   const int R = std::max(a.rings, 1);
@@ -292,15 +298,36 @@ void AzimuthTimes(const LidarScan& scan, const Polar& pol, const RingAssignment&
   std::vector<float> start(R, 0.f), last(R, 0.f), max_frac(R, 0.f);
   std::vector<uint8_t> seen(R, 0);
   double turn = 0;  // sum of signed azimuth steps along each ring: < 0 = clockwise
+  size_t usable = 0, ring_changes = 0;
+  int prev_ring = -1;
+  float first_az = 0.f;
   auto wrap = [](float d) { return d > M_PI ? d - 2 * M_PI : (d < -M_PI ? d + 2 * M_PI : d); };
   for (size_t i = 0; i < scan.points.size(); ++i) {
     const int r = a.ring[i];
     if (r < 0 || r >= R || !pol.usable[i]) continue;
+    if (usable++ == 0) first_az = pol.az[i];
+    ring_changes += prev_ring >= 0 && r != prev_ring;
+    prev_ring = r;
     if (seen[r]) turn += wrap(pol.az[i] - last[r]);
     last[r] = pol.az[i];
     seen[r] = 1;
   }
   const float dir = turn < 0 ? -1.f : 1.f;
+  constexpr float kTwoPi = 2 * static_cast<float>(M_PI);
+  if (usable > 1 && 2 * ring_changes > usable) {  // firing order
+    size_t j = 0;
+    for (size_t i = 0; i < scan.points.size(); ++i) {
+      const int r = a.ring[i];
+      if (r < 0 || r >= R || !pol.usable[i]) continue;
+      const float f0 = FmodPos(dir * (pol.az[i] - first_az) + 2 * kTwoPi, kTwoPi) / kTwoPi;
+      const float g = static_cast<float>(j++) / static_cast<float>(usable);
+      float f = f0;
+      if (std::fabs(f0 - 1.f - g) < std::fabs(f - g)) f = f0 - 1.f;
+      if (std::fabs(f0 + 1.f - g) < std::fabs(f - g)) f = f0 + 1.f;
+      t[i] = static_cast<float>(f * period_s);
+    }
+    return;
+  }
   std::fill(seen.begin(), seen.end(), 0);
   for (size_t i = 0; i < scan.points.size(); ++i) {
     const int r = a.ring[i];
