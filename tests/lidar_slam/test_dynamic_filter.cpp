@@ -111,7 +111,9 @@ Outcome DetectAtSweep11(const DynamicParams& params) {
 }
 
 TEST(DynamicFilter, FreeSpaceFindsTheOncomingCarButNotTheOneDrivingAlong) {
-  const Outcome o = DetectAtSweep11(DynamicParams{});
+  DynamicParams params;
+  params.require_static_evidence = false;  // the free-space test alone
+  const Outcome o = DetectAtSweep11(params);
   ASSERT_GT(o.lead_cells, 20);
   ASSERT_GT(o.parked_cells, 20);
   ASSERT_GT(o.oncoming_cells, 20);
@@ -132,6 +134,40 @@ TEST(DynamicFilter, StaticEvidenceSetsAsideTheCarDrivingAlongAndKeepsTheParkedOn
   EXPECT_EQ(o.oncoming_set_aside, o.oncoming_cells);
   EXPECT_EQ(o.counters.dynamic_clusters, 1u);
   EXPECT_EQ(o.counters.unconfirmed_clusters, 1u);
+}
+
+// The first step's hypothesis test (CountInFreeSpace): the ego moves 1 m between two sweeps
+// past a building (taller than any vehicle: static class) with a car driving along at its
+// speed. The true motion puts no building return into space the other sweep saw free; standing
+// (the motion the car suggests) and twice the motion put the building's faces there.
+TEST(DynamicFilter, FirstStepHypothesisTestRejectsTheMotionOfTheTraffic) {
+  auto scene = [](int k) {
+    p3::lidar::test::Scene s;
+    s.ground_z = kGroundZ;
+    s.boxes = {{{k * kStepM + 8, -1, -1.5}, {k * kStepM + 12.5, 1, 0}},  // car driving along
+               {{6, 5, kGroundZ}, {26, 12, 6}}};                         // building
+    return s;
+  };
+  std::vector<int32_t> l0, l1;
+  const RangeImage first = Cast(scene(0), Eigen::Vector3d::Zero(), &l0);
+  const RangeImage second = Cast(scene(1), Eigen::Vector3d(kStepM, 0, 0), &l1);
+  const DynamicFilter filter{DynamicParams{}};
+  auto count = [&](double step_m) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation().x() = step_m;
+    return filter.CountInFreeSpace(first, l0, second, l1, T, kDtS);
+  };
+  const p3::lidar::FreeSpaceCount truth = count(kStepM), standing = count(0),
+                                  double_step = count(2 * kStepM);
+  std::printf(
+      "static-class returns in free space: truth %llu, standing %llu, double %llu of %llu\n",
+      static_cast<unsigned long long>(truth.free), static_cast<unsigned long long>(standing.free),
+      static_cast<unsigned long long>(double_step.free),
+      static_cast<unsigned long long>(truth.tested));
+  EXPECT_GT(truth.tested, 500u);  // the building's returns only (the car is vehicle-sized)
+  EXPECT_LE(truth.free, 2u);
+  EXPECT_GT(standing.free, 50u);
+  EXPECT_GT(double_step.free, 50u);
 }
 
 // Ground labelling (segmentation.cpp) with cars and a wall standing on the road: LeGO-LOAM's

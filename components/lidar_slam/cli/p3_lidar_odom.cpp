@@ -89,7 +89,8 @@ std::map<std::string, double*> Settable(p3::lidar::LidarParams* p) {
           {"odom_max_corr_dist_m", &p->odom_max_corr_dist_m},
           {"huber_delta_m", &p->huber_delta_m},
           {"max_residual_m", &p->max_residual_m},
-          {"first_step_search_m", &p->first_step_search_m}};
+          {"first_step_search_m", &p->first_step_search_m},
+          {"first_step_search_step_m", &p->first_step_search_step_m}};
 }
 std::map<std::string, int*> SettableInt(p3::lidar::LidarParams* p) {
   return {{"dynamic.lag_short", &p->dynamic.lag_short},
@@ -101,6 +102,7 @@ std::map<std::string, int*> SettableInt(p3::lidar::LidarParams* p) {
 std::map<std::string, bool*> SettableBool(p3::lidar::LidarParams* p) {
   return {{"ground_reject_feet", &p->ground_reject_feet},
           {"dynamic.set_aside_at_start", &p->dynamic.set_aside_at_start},
+          {"first_step_free_space", &p->first_step_free_space},
           {"dynamic.require_static_evidence", &p->dynamic.require_static_evidence}};
 }
 

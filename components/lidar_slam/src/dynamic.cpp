@@ -17,17 +17,18 @@ SweepMotion::SweepMotion(const Eigen::Isometry3d& T) {
   }
 }
 
-void DynamicFilter::AddReference(const RangeImage& img, const Eigen::Isometry3d& T_map_start,
-                                 const Eigen::Isometry3d& T_interval, double dt_s) {
-  if (!p_.enabled || img.rows < 2 || img.cols < 2 || !(dt_s > 0)) return;
-  Ref ref;
+bool DynamicFilter::MakeRef(const RangeImage& img, const Eigen::Isometry3d& T_map_start,
+                            const Eigen::Isometry3d& T_interval, double dt_s, Ref* out) {
+  if (img.rows < 2 || img.cols < 2 || !(dt_s > 0)) return false;
+  Ref& ref = *out;
   ref.rows = img.rows;
   ref.cols = img.cols;
+  ref.tan_elev.clear();
   for (int r = 0; r < img.rows && r < static_cast<int>(img.ring_elev_deg.size()); ++r)
     ref.tan_elev.push_back(static_cast<float>(std::tan(img.ring_elev_deg[r] * M_PI / 180.0)));
   if (static_cast<int>(ref.tan_elev.size()) != img.rows ||
       !std::is_sorted(ref.tan_elev.begin(), ref.tan_elev.end()))
-    return;  // rings not in elevation order: no row lookup
+    return false;  // rings not in elevation order: no row lookup
   ref.range = img.range;
   // Firing time of each column (first return in it), carried over empty columns.
   ref.col_s.assign(img.cols, -1.f);
@@ -47,8 +48,53 @@ void DynamicFilter::AddReference(const RangeImage& img, const Eigen::Isometry3d&
   ref.T_start_map = T_map_start.inverse().cast<float>();
   ref.motion = SweepMotion(T_interval);
   ref.dt_s = static_cast<float>(dt_s);
+  return true;
+}
+
+void DynamicFilter::AddReference(const RangeImage& img, const Eigen::Isometry3d& T_map_start,
+                                 const Eigen::Isometry3d& T_interval, double dt_s) {
+  Ref ref;
+  if (!p_.enabled || !MakeRef(img, T_map_start, T_interval, dt_s, &ref)) return;
   refs_.push_front(std::move(ref));
   while (static_cast<int>(refs_.size()) > std::max(p_.lag_short, p_.lag_long)) refs_.pop_back();
+}
+
+void DynamicFilter::CountFree(const Ref& ref, const RangeImage& img,
+                              const std::vector<int32_t>& labels,
+                              const Eigen::Isometry3d& T_map_start,
+                              const Eigen::Isometry3d& T_interval, double dt_s, uint64_t* tested,
+                              uint64_t* free) const {
+  const SweepMotion motion(T_interval);
+  const Eigen::Isometry3f T = T_map_start.cast<float>();
+  const float inv_dt = static_cast<float>(1.0 / dt_s);
+  const float max_r = static_cast<float>(p_.max_range_m);
+  const float margin = static_cast<float>(p_.margin_m);
+  const std::vector<uint8_t> candidate = Candidates(img, labels);
+  for (size_t k = 0; k < labels.size(); ++k) {
+    if (labels[k] < 3 || candidate[labels[k]] || img.range[k] > max_r) continue;
+    const float s = img.time_s[k] * inv_dt;
+    const Eigen::Vector3f q_map = T * (motion.R(s) * img.xyz[k] + motion.t(s));
+    ++*tested;
+    *free += Classify(ref, q_map, margin) == Seen::kFree;
+  }
+}
+
+FreeSpaceCount DynamicFilter::CountInFreeSpace(const RangeImage& first,
+                                               const std::vector<int32_t>& first_labels,
+                                               const RangeImage& second,
+                                               const std::vector<int32_t>& second_labels,
+                                               const Eigen::Isometry3d& T_first_second,
+                                               double dt_s) const {
+  FreeSpaceCount n;
+  Ref a, b;
+  if (!p_.enabled || !(dt_s > 0) ||
+      !MakeRef(first, Eigen::Isometry3d::Identity(), T_first_second, dt_s, &a) ||
+      !MakeRef(second, T_first_second, T_first_second, dt_s, &b))
+    return n;
+  CountFree(a, second, second_labels, T_first_second, T_first_second, dt_s, &n.tested, &n.free);
+  CountFree(b, first, first_labels, Eigen::Isometry3d::Identity(), T_first_second, dt_s, &n.tested,
+            &n.free);
+  return n;
 }
 
 DynamicFilter::Seen DynamicFilter::Classify(const Ref& ref, const Eigen::Vector3f& q_map,

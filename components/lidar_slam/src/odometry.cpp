@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <functional>
 #include <map>
 
 #include "p3/core/time.h"
@@ -59,11 +60,17 @@ int Inliers(const RegistrationResult& r) {
 // The first step has no velocity: a vehicle already moving may be a metre or more from the
 // identity guess, where the registration can settle half way. Starts along the sensor x and y
 // axes (LidarParams::first_step_search_m) are tried; the solution with most inliers is kept.
-RegistrationResult FirstStepSearch(FeatureRegistration* reg, const FeatureSet& f,
-                                   const RegistrationOptions& o, const LidarParams& p,
-                                   RegistrationResult best) {
-  if (!(p.first_step_search_m > 0) || !(p.first_step_search_step_m > 0)) return best;
-  int best_inliers = best.ok ? Inliers(best) : -1;
+// With first_step_free_space the candidates are judged by the static-class returns they put in
+// free space (DynamicFilter::CountInFreeSpace): every candidate not significantly worse than the
+// fewest (a Poisson difference of 2 sigma) is admissible, and of those the most matches wins.
+// Without it, the most matches wins.
+RegistrationResult FirstStepSearch(
+    FeatureRegistration* reg, const FeatureSet& f, const RegistrationOptions& o,
+    const LidarParams& p, RegistrationResult from_prediction,
+    const std::function<FreeSpaceCount(const Eigen::Isometry3d&)>& count_in_free_space) {
+  if (!(p.first_step_search_m > 0) || !(p.first_step_search_step_m > 0)) return from_prediction;
+  std::vector<RegistrationResult> all;
+  if (from_prediction.ok) all.push_back(std::move(from_prediction));
   for (int axis = 0; axis < 2; ++axis)
     for (double d = p.first_step_search_step_m; d <= p.first_step_search_m + 1e-9;
          d += p.first_step_search_step_m)
@@ -71,13 +78,26 @@ RegistrationResult FirstStepSearch(FeatureRegistration* reg, const FeatureSet& f
         Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
         guess.translation()(axis) = sign * d;
         RegistrationResult r = reg->Run(f.sharp, f.flat, guess, o);
-        const int n = r.ok ? Inliers(r) : -1;
-        if (n > best_inliers) {
-          best_inliers = n;
-          best = std::move(r);
-        }
+        if (r.ok) all.push_back(std::move(r));
       }
-  return best;
+  if (all.empty()) return from_prediction;
+  std::vector<double> free(all.size(), 0.0);
+  double fewest = 0;
+  if (p.first_step_free_space) {
+    fewest = 1e300;
+    for (size_t k = 0; k < all.size(); ++k) {
+      const FreeSpaceCount n = count_in_free_space(all[k].T_target_source);
+      free[k] = static_cast<double>(n.free);
+
+      fewest = std::min(fewest, free[k]);
+    }
+  }
+  size_t best = all.size();
+  for (size_t k = 0; k < all.size(); ++k) {
+    const bool admissible = free[k] - fewest <= 2.0 * std::sqrt(free[k] + fewest + 1.0);
+    if (admissible && (best == all.size() || Inliers(all[k]) > Inliers(all[best]))) best = k;
+  }
+  return std::move(all[best]);
 }
 
 }  // namespace
@@ -96,6 +116,8 @@ struct LidarOdometry::State {
   bool last_step_weak = false;               // the last step was degenerate or disagreed
   RegistrationTarget prev;                   // previous scan's less-sharp / less-flat features
   FeatureSet first_raw;                      // first scan, not deskewed yet (no motion known then)
+  RangeImage first_img;                      // first scan and its labels (first_step_free_space)
+  std::vector<int32_t> first_labels;
   std::deque<Keyframe> keyframes;
   uint32_t next_keyframe_id = 0;
   VoxelMap edge_voxels, surf_voxels;  // incremental local map (voxel leaf > 0)
@@ -396,6 +418,7 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
     S.cov_map_last = MakeWellFormed(Matrix6d::Zero(), p.cov_floor_m2, p.cov_floor_rad2);
     S.prev.Build(f.less_sharp, f.less_flat);
     if (p.deskew && timed) S.first_raw = raw;
+    if (p.first_step_free_space) S.first_img = img, S.first_labels = labels;
     t0 = CpuClock::now();
     S.AddKeyframe(Eigen::Isometry3d::Identity(), f);
     S.dynamic.AddReference(img, Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity(),
@@ -421,7 +444,18 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
   FeatureRegistration& odo_reg = S.odo_reg;
   odo_reg.SetTarget(S.prev);
   RegistrationResult odo = odo_reg.Run(f.sharp, f.flat, pred, first_oo);
-  if (!S.velocity_known) odo = FirstStepSearch(&odo_reg, f, first_oo, p, std::move(odo));
+  // First step judged by free space (first_step_free_space): a later solve that puts
+  // significantly more static-class returns into free space than the chosen motion is undone.
+  const bool judge_first = !S.velocity_known && p.first_step_free_space;
+  auto count = [&](const Eigen::Isometry3d& T) {
+    return S.dynamic.CountInFreeSpace(S.first_img, S.first_labels, img, labels, T, dt);
+  };
+  auto worse = [&](const Eigen::Isometry3d& T, const Eigen::Isometry3d& than) {
+    const double a = static_cast<double>(count(T).free), b = static_cast<double>(count(than).free);
+    return a - b > 2.0 * std::sqrt(a + b + 1.0);
+  };
+  if (!S.velocity_known) odo = FirstStepSearch(&odo_reg, f, first_oo, p, std::move(odo), count);
+  const Eigen::Isometry3d T_first_choice = odo.T_target_source;
   if (skew && odo.ok && !S.first_raw.less_flat.empty()) {
     // Second scan: both sweeps can now be deskewed with the first motion estimate (two passes;
     // up to 6 until the motion settled changed no simulated start and cost the hdl32 pair
@@ -434,7 +468,16 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
       S.keyframes.clear();
       S.PushKeyframe(Eigen::Isometry3d::Identity(), first.less_sharp, first.less_flat);
       f = DeskewFeatures(raw, T, dt);
-      odo = odo_reg.Run(f.sharp, f.flat, T, first_oo);
+      RegistrationResult next = odo_reg.Run(f.sharp, f.flat, T, first_oo);
+      if (judge_first && next.ok && worse(next.T_target_source, T_first_choice)) {
+        RegistrationOptions at_choice = first_oo;  // final association only
+        at_choice.max_iterations = 0;
+        at_choice.final_association = true;
+        odo = odo_reg.Run(f.sharp, f.flat, T, at_choice);
+        S.Count("first_step_refinement_undone");
+        break;
+      }
+      odo = std::move(next);
     }
     S.RebuildMap();
     S.first_raw = FeatureSet();
@@ -445,8 +488,15 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
     // for the points that stayed where they were searched.
     const Vector6d change = PoseError(odo.T_target_source, pred);
     if (odo.ok && (change.head<3>().norm() > 0.01 || change.tail<3>().norm() > 1e-3)) {
-      f = DeskewFeatures(raw, odo.T_target_source, dt);
-      odo = odo_reg.Run(f.sharp, f.flat, odo.T_target_source, oo);
+      const Eigen::Isometry3d T = odo.T_target_source;
+      f = DeskewFeatures(raw, T, dt);
+      odo = odo_reg.Run(f.sharp, f.flat, T, oo);
+      if (judge_first && odo.ok && worse(odo.T_target_source, T_first_choice)) {
+        RegistrationOptions at_choice = oo;  // final association only
+        at_choice.max_iterations = 0;
+        odo = odo_reg.Run(f.sharp, f.flat, T, at_choice);
+        S.Count("first_step_refinement_undone");
+      }
     } else {  // final association only (zero iterations)
       const int iterations = odo.iterations;
       RegistrationOptions final_oo = oo;
@@ -482,7 +532,12 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
     const RegistrationResult map = S.map_reg.Run(me, ms, T_map_cur, mo);
     r.counters.map_correspondences = map.num_correspondences;
     r.counters.map_iterations = map.iterations;
-    if (map.ok) {
+    const bool map_undone =
+        judge_first && map.ok &&
+        worse(S.T_map_last.inverse() * map.T_target_source, S.T_map_last.inverse() * T_map_cur);
+    if (map_undone) S.Count("first_step_map_solve_undone");
+
+    if (map.ok && !map_undone) {
       T_map_cur = map.T_target_source;
       status = map.degenerate ? ScanStatus::kDegenerate : ScanStatus::kOk;
       H_final = map.JtWJ;
@@ -586,6 +641,8 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
   S.velocity_dt = dt;
   S.velocity_cov = cov_weighting;
   S.velocity_known = true;
+  S.first_img = RangeImage();
+  S.first_labels.clear();
   S.last_step_weak = status == ScanStatus::kDegenerate || status == ScanStatus::kRegistrationFailed;
   S.T_map_last = T_map_cur;
   S.cov_map_last = cov_map;

@@ -38,6 +38,10 @@ class SweepMotion {
   Eigen::Vector3f t_[kSteps + 1];
 };
 
+struct FreeSpaceCount {
+  uint64_t tested = 0, free = 0;  // returns tested, of them in free space (tested 0: no answer)
+};
+
 class DynamicFilter {
  public:
   explicit DynamicFilter(const DynamicParams& p = {}) : p_(p) {}
@@ -57,6 +61,16 @@ class DynamicFilter {
   // first steps at their speed. Returns the cells set aside.
   uint64_t SetAsideCandidates(const RangeImage& img, std::vector<int32_t>* labels,
                               std::vector<uint8_t>* dynamic) const;
+  // Two sweeps in a row with no motion known: how many returns of their static-class clusters
+  // (labels >= 3, not vehicle-sized, within max_range_m: facades, tall poles and trees) lie in
+  // space the other sweep saw free if the second started T_first_second after the first, both
+  // moving at that constant velocity. A hypothesis test of that motion where the traffic cannot
+  // vote: a static world leaves none in free space; a motion locked onto traffic moves it there
+  // (too short: what lies ahead, into the first sweep's free space; too long: into the second's).
+  FreeSpaceCount CountInFreeSpace(const RangeImage& first, const std::vector<int32_t>& first_labels,
+                                  const RangeImage& second,
+                                  const std::vector<int32_t>& second_labels,
+                                  const Eigen::Isometry3d& T_first_second, double dt_s) const;
 
  private:
   struct Ref {
@@ -75,6 +89,13 @@ class DynamicFilter {
   // Cluster id -> 1 when vehicle-sized (a candidate of the test), from the cells' extents.
   std::vector<uint8_t> Candidates(const RangeImage& img, const std::vector<int32_t>& L) const;
   Seen Classify(const Ref& ref, const Eigen::Vector3f& q_map, float margin_m) const;
+  static bool MakeRef(const RangeImage& img, const Eigen::Isometry3d& T_map_start,
+                      const Eigen::Isometry3d& T_interval, double dt_s, Ref* out);
+  // Adds to *tested / *free the static-class returns of img (placed by its start pose and
+  // motion) and those of them that ref saw free.
+  void CountFree(const Ref& ref, const RangeImage& img, const std::vector<int32_t>& labels,
+                 const Eigen::Isometry3d& T_map_start, const Eigen::Isometry3d& T_interval,
+                 double dt_s, uint64_t* tested, uint64_t* free) const;
   DynamicParams p_;
   std::deque<Ref> refs_;  // newest first
 };

@@ -63,18 +63,17 @@ struct DynamicParams {
   bool set_aside_at_start = false;
   // After a weak (degenerate or disagreeing) step the test still runs while the predicted
   // step's largest translation sigma stays below this (its 3 sigma widen the margin); 0: never.
-  // Off: measured mixed (open park 30 s seeds 8 and 1201: 98.8% / 44.8% -> 2.0% / 1.6% drift,
-  // seed 7 20% -> 48%, the 95 s file seed 0.62% -> 1.26%), docs/results/lidar.md.
-  double after_weak_max_sigma_m = 0;
+  // On by default since session 10 together with require_static_evidence, ground_reject_feet
+  // and first_step_free_space (34 simulated runs, docs/results/lidar.md "Session 10").
+  double after_weak_max_sigma_m = 0.2;
   // Positive evidence: where the test runs, a vehicle-sized cluster not found moving is used
   // only when at least min_seen_fraction of its tested returns lie on what the lag_long sweep
   // saw (a ray around its direction ends within the margin). A car driving along at the ego's
   // speed is never in space seen free (the earlier sweep saw the car itself, nearer, in that
-  // direction): it lacks this evidence and is set aside. Off: measured mixed, with
-  // after_weak_max_sigma_m 0.2 8 of 11 runs better (one-sided street 13.0% -> 2.3% drift, park
-  // seeds 8 / 1201 98.8% / 44.8% -> 1.9% / 1.7%) but the park's file seed 0.62% -> 3.3% and
-  // city precision 0.88 -> 0.53 (facades set aside), docs/results/lidar.md "Session 8".
-  bool require_static_evidence = false;
+  // direction): it lacks this evidence and is set aside. Costs rejection precision in the city
+  // (static facade pieces first seen within the last second are set aside too: 0.88 -> 0.56
+  // on urban-canyon-small), docs/results/lidar.md "Session 8" and "Session 10".
+  bool require_static_evidence = true;
   double min_seen_fraction = 0.3;
 };
 
@@ -94,7 +93,7 @@ struct LidarParams {
   // A point is ground only when none of its links to the rings below and above it is steep
   // (LeGO-LOAM labels both ends of every flat link, so the lowest return on a car's or a
   // wall's side, a flat link away from the road point before it, became ground).
-  bool ground_reject_feet = false;
+  bool ground_reject_feet = true;
   // Clusters (LeGO-LOAM segmentTheta / 30-point rule / 5 points over 3 rings).
   double segment_theta_deg = 60.0;
   int min_cluster_points = 30, min_cluster_points_multi_ring = 5, min_cluster_rings = 3;
@@ -201,8 +200,14 @@ struct LidarParams {
   double degenerate_sigma_m = 0.02, degenerate_sigma_rad = 2e-3;
   double prior_gate_chi2 = 27.86;  // chi-square 6 dof, 1 - 1e-4
   // First step without a velocity: the scan-to-scan registration also starts from these
-  // translations along the sensor x and y axes [m] and keeps the one with most matches.
-  double first_step_search_m = 0, first_step_search_step_m = 0.5;  // 0 = off (measured: no gain)
+  // translations along the sensor x and y axes [m] (0 = off) and keeps the one with most
+  // matches; with first_step_free_space, the one with most matches of those that leave fewest
+  // returns of static-class clusters in space the other sweep saw free
+  // (DynamicFilter::CountInFreeSpace), and the refinements of the first step (deskew passes,
+  // scan to map) are undone where they put significantly more there. A vehicle starting at
+  // speed in traffic otherwise registers its first step on the cars (0 or 2 m instead of 1.2).
+  double first_step_search_m = 3.0, first_step_search_step_m = 0.5;
+  bool first_step_free_space = true;
   // Former drift model of the accumulated covariance (superseded by the step model above; off):
   // each step adds sigma_t = drift_k_t |t_step|, sigma_r = drift_k_r |rot| + drift_k_r_per_m |t|.
   bool drift_model = false;
