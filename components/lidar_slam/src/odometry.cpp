@@ -58,12 +58,12 @@ int Inliers(const RegistrationResult& r) {
 }
 
 // The first step has no velocity: a vehicle already moving may be a metre or more from the
-// identity guess, where the registration can settle half way. Starts along the sensor x and y
-// axes (LidarParams::first_step_search_m) are tried; the solution with most inliers is kept.
-// With first_step_free_space the candidates are judged by the static-class returns they put in
-// free space (DynamicFilter::CountInFreeSpace): every candidate not significantly worse than the
-// fewest (a Poisson difference of 2 sigma) is admissible, and of those the most matches wins.
-// Without it, the most matches wins.
+// identity guess, where the registration can settle half way or on the traffic. Starts along
+// the sensor x and y axes (LidarParams::first_step_search_m) are tried. With
+// first_step_free_space the candidates are judged by the static-class returns they put in free
+// space (DynamicFilter::CountInFreeSpace): every candidate not significantly worse than the
+// fewest (a Poisson difference of 2 sigma) is admissible, and of those the one with most inliers
+// wins; without it, the one with most inliers of all.
 RegistrationResult FirstStepSearch(
     FeatureRegistration* reg, const FeatureSet& f, const RegistrationOptions& o,
     const LidarParams& p, RegistrationResult from_prediction,
