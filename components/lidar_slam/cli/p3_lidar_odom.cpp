@@ -64,6 +64,7 @@ std::map<std::string, double*> Settable(p3::lidar::LidarParams* p) {
           {"dynamic.min_vote_fraction", &p->dynamic.min_vote_fraction},
           {"dynamic.max_extent_m", &p->dynamic.max_extent_m},
           {"dynamic.min_seen_fraction", &p->dynamic.min_seen_fraction},
+          {"dynamic.evidence_max_turn_rad", &p->dynamic.evidence_max_turn_rad},
           {"cov_censi_scale", &p->cov_censi_scale},
           {"cov_residual_scale", &p->cov_residual_scale},
           {"cov_step_t_m", &p->cov_step_t_m},

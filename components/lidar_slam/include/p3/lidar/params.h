@@ -75,6 +75,10 @@ struct DynamicParams {
   // on urban-canyon-small), docs/results/lidar.md "Session 8" and "Session 10".
   bool require_static_evidence = true;
   double min_seen_fraction = 0.3;
+  // ... except while the predicted step turns more than this [rad] (0.02 per 0.1 s sweep:
+  // 11.5 deg/s): at the end of a turn, facades newly in view were set aside and the yaw
+  // overshot (urban-canyon-long: three 7.5 deg steps, 73.7 m end error; 5.5 m with it).
+  double evidence_max_turn_rad = 0.02;
 };
 
 enum class CovarianceMethod { kSvdJacobian, kHessian };
