@@ -84,7 +84,7 @@ TEST(SimDynamic, OpenParkWithTraffic) {
   EXPECT_GT(o.score.path_m, 900.0);
   EXPECT_LE(o.score.end_pct(), 1.0);
   EXPECT_LE(std::fabs(o.score.end_yaw_deg), 1.0);
-  // Targets 0.9 / 0.9: precision 0.867, recall 0.857 measured (the static-evidence rule sets
+  // Targets 0.9 / 0.9: precision 0.877, recall 0.856 measured (the static-evidence rule sets
   // aside parked cars and facade pieces first seen within the last second; docs/results/lidar.md).
   EXPECT_GE(o.moving.precision(), 0.85);
   EXPECT_GE(o.moving.recall(), 0.8);
@@ -96,7 +96,7 @@ TEST(SimDynamic, StopWithTrafficPassing) {
   EXPECT_LE(o.score.end_pct(), 1.0);
   EXPECT_LE(std::fabs(o.score.end_yaw_deg), 1.0);
   EXPECT_EQ(o.score.broken_steps, 0);
-  EXPECT_GE(o.moving.precision(), 0.88);  // 0.902 measured
+  EXPECT_GE(o.moving.precision(), 0.88);  // 0.905 measured
   EXPECT_GE(o.moving.recall(), 0.8);      // 0.887 measured
 }
 
