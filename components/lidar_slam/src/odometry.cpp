@@ -88,7 +88,6 @@ RegistrationResult FirstStepSearch(
     for (size_t k = 0; k < all.size(); ++k) {
       const FreeSpaceCount n = count_in_free_space(all[k].T_target_source);
       free[k] = static_cast<double>(n.free);
-
       fewest = std::min(fewest, free[k]);
     }
   }
@@ -454,6 +453,13 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
     const double a = static_cast<double>(count(T).free), b = static_cast<double>(count(than).free);
     return a - b > 2.0 * std::sqrt(a + b + 1.0);
   };
+  // The correspondences at T without moving (a refinement undone).
+  auto associate_at = [&](const Eigen::Isometry3d& T, RegistrationOptions o) {
+    o.max_iterations = 0;
+    o.final_association = true;
+    S.Count("first_step_refinement_undone");
+    return odo_reg.Run(f.sharp, f.flat, T, o);
+  };
   if (!S.velocity_known) odo = FirstStepSearch(&odo_reg, f, first_oo, p, std::move(odo), count);
   const Eigen::Isometry3d T_first_choice = odo.T_target_source;
   if (skew && odo.ok && !S.first_raw.less_flat.empty()) {
@@ -470,11 +476,7 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
       f = DeskewFeatures(raw, T, dt);
       RegistrationResult next = odo_reg.Run(f.sharp, f.flat, T, first_oo);
       if (judge_first && next.ok && worse(next.T_target_source, T_first_choice)) {
-        RegistrationOptions at_choice = first_oo;  // final association only
-        at_choice.max_iterations = 0;
-        at_choice.final_association = true;
-        odo = odo_reg.Run(f.sharp, f.flat, T, at_choice);
-        S.Count("first_step_refinement_undone");
+        odo = associate_at(T, first_oo);
         break;
       }
       odo = std::move(next);
@@ -491,12 +493,8 @@ OdometryResult LidarOdometry::Process(const LidarScan& scan) {
       const Eigen::Isometry3d T = odo.T_target_source;
       f = DeskewFeatures(raw, T, dt);
       odo = odo_reg.Run(f.sharp, f.flat, T, oo);
-      if (judge_first && odo.ok && worse(odo.T_target_source, T_first_choice)) {
-        RegistrationOptions at_choice = oo;  // final association only
-        at_choice.max_iterations = 0;
-        odo = odo_reg.Run(f.sharp, f.flat, T, at_choice);
-        S.Count("first_step_refinement_undone");
-      }
+      if (judge_first && odo.ok && worse(odo.T_target_source, T_first_choice))
+        odo = associate_at(T, oo);
     } else {  // final association only (zero iterations)
       const int iterations = odo.iterations;
       RegistrationOptions final_oo = oo;
