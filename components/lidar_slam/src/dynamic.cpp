@@ -207,28 +207,26 @@ void DynamicFilter::Detect(const RangeImage& img, const Eigen::Isometry3d& T_map
       if (v == Seen::kSeen && r == evidence) ++seen[l];
     }
   }
-  std::vector<uint8_t> moving(n_lab, 0), unconfirmed(n_lab, 0);
-  uint64_t unconfirmed_returns = 0;
+  // In a turn the structure past the corner comes into view within the last second (no
+  // evidence from the earlier sweep) where the constant-velocity prediction is least sure (the
+  // turn's end): the evidence rule is suspended while the predicted step turns more than
+  // evidence_max_turn_rad.
+  const bool evidence_rule =
+      p_.require_static_evidence &&
+      Eigen::AngleAxisd(T_interval.linear()).angle() <= p_.evidence_max_turn_rad;
+  std::vector<uint8_t> moving(n_lab, 0);
   for (size_t l = 3; l < n_lab; ++l) {
     c->dynamic_tested += tested[l];
     c->dynamic_in_free_space += votes[l];
     moving[l] = votes[l] >= static_cast<uint32_t>(std::max(1, p_.min_votes)) &&
                 votes[l] >= p_.min_vote_fraction * tested[l];
     c->dynamic_clusters += moving[l];
-    unconfirmed[l] = p_.require_static_evidence && !moving[l] && tested[l] > 0 &&
-                     seen[l] < p_.min_seen_fraction * tested[l];
-    if (unconfirmed[l]) unconfirmed_returns += tested[l];
-  }
-  // In a turn the structure past the corner comes into view within the last second (no
-  // evidence from the earlier sweep) where the constant-velocity prediction is least sure (the
-  // turn's end): the rule is suspended while the predicted step turns more than
-  // evidence_max_turn_rad.
-  const bool suspend = Eigen::AngleAxisd(T_interval.linear()).angle() > p_.evidence_max_turn_rad;
-  for (size_t l = 3; l < n_lab; ++l)
-    if (unconfirmed[l] && !suspend) {
+    if (evidence_rule && !moving[l] && tested[l] > 0 &&
+        seen[l] < p_.min_seen_fraction * tested[l]) {
       moving[l] = 1;  // no evidence of being static: set aside like a moving one
       ++c->unconfirmed_clusters;
     }
+  }
   for (size_t k = 0; k < L.size(); ++k)
     if (L[k] >= 3 && moving[L[k]]) {
       (*dynamic)[k] = 1;
